@@ -161,3 +161,87 @@ def test_writer_refuses_an_existing_bag_and_unknown_topics(bag, tmp_path):
         writer.write("/nope", b"\x00\x01\x00\x00", 0)
     writer.close()
     shutil.rmtree(tmp_path / "new")
+
+
+def _write_both(messages, chunk_size: int, compression: str, late_channel_at: int):
+    """The same records through mcap.writer.Writer (the reference) and ChunkedMcapWriter."""
+    import io
+
+    from mcap.writer import CompressionType, Writer
+
+    from tankcar_cosim.bag.mcap_writer import ChunkedMcapWriter
+
+    kind = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "": CompressionType.NONE}
+    streams = [io.BytesIO(), io.BytesIO()]
+    writers = [
+        Writer(streams[0], chunk_size=chunk_size, compression=kind[compression]),
+        ChunkedMcapWriter(streams[1], chunk_size=chunk_size, compression=compression),
+    ]
+    for writer in writers:
+        writer.start(profile="ros2", library="tankcar_cosim")
+        first = writer.register_schema(name="pkg/msg/A", encoding="ros2msg", data=b"int64 a")
+        for topic in ("/a", "/b"):
+            writer.register_channel(
+                topic=topic, message_encoding="cdr", schema_id=first, metadata={"k": topic}
+            )
+        for number, (channel, log_time, data) in enumerate(messages):
+            if number == late_channel_at:  # a topic the recorder discovers mid-run
+                late = writer.register_schema(name="pkg/msg/B", encoding="ros2msg", data=b"x")
+                writer.register_channel(topic="/late", message_encoding="cdr", schema_id=late)
+            writer.add_message(
+                channel_id=channel,
+                log_time=log_time,
+                data=data,
+                publish_time=log_time + 1,
+                sequence=number,
+            )
+        writer.add_metadata("rosbag2", {"serialized_metadata": "x: 1", "ROS_DISTRO": "jazzy"})
+        writer.finish()
+    return streams[0].getvalue(), streams[1].getvalue()
+
+
+@pytest.mark.parametrize("compression", ["zstd", "lz4", ""])
+@pytest.mark.parametrize("chunk_size", [1, 700, 64 * 1024])
+def test_chunked_writer_writes_the_bytes_of_the_mcap_library(compression, chunk_size):
+    """bag.mcap_writer.ChunkedMcapWriter against mcap.writer.Writer (the reference
+    implementation of the MCAP spec): identical files, byte for byte, for chunks of one
+    message, of a few, and one chunk; payloads of varying length, log times out of order,
+    three channels, a schema and channel registered after messages, the metadata record."""
+    if compression == "lz4":
+        pytest.importorskip("lz4")
+    rng = np.random.default_rng(7)
+    messages = []
+    for number in range(400):
+        channel = [1, 2, 3][number % 3] if number >= 150 else [1, 2][number % 2]
+        log_time = int(number * 1000 + rng.integers(-3000, 3000)) + 10_000
+        messages.append((channel, log_time, rng.bytes(int(rng.integers(0, 90)))))
+    reference, ours = _write_both(messages, chunk_size, compression, late_channel_at=150)
+    assert ours == reference
+
+
+def test_chunked_writer_without_messages_equals_the_mcap_library():
+    """No message at all (a run aborted before INITIALIZE): still the reference bytes."""
+    reference, ours = _write_both([], 64 * 1024, "zstd", late_channel_at=0)
+    assert ours == reference
+
+
+def test_bag_writer_counts_times_and_bad_compression(tmp_path):
+    """BagWriter's counts and time range (metadata.yaml) from the chunked writer, before and
+    after chunks close; an unknown compression is refused naming the parameter."""
+    with BagWriter(tmp_path / "b", chunk_size=100) as writer:
+        writer.add_topic("/x", "tankcar_msgs/msg/Signal", "float64 value", "RIHS01_0")
+        writer.add_topic("/y", "tankcar_msgs/msg/Signal", "float64 value", "RIHS01_0")
+        for k in range(10):
+            writer.write("/x", b"\x00\x01\x00\x00" + bytes(8), 5_000 + k)
+        writer.write_channel(writer.channel_id("/y"), b"\x00\x01\x00\x00", 4_000)
+        assert writer.message_counts == {"/x": 10, "/y": 1}
+        info = writer.bag_information()
+        assert info["starting_time"]["nanoseconds_since_epoch"] == 4_000
+        assert info["duration"]["nanoseconds"] == 5_009 - 4_000
+    reader = BagReader(tmp_path / "b")
+    assert reader.message_counts() == {"/x": 10, "/y": 1}
+    assert [m.log_time_ns for m in reader.raw_messages(["/x"])] == list(range(5_000, 5_010))
+    with pytest.raises(BagWriteError, match="compression"):
+        BagWriter(tmp_path / "c", compression="gzip")
+    with pytest.raises(BagWriteError, match="/z"):
+        BagWriter(tmp_path / "d").channel_id("/z")

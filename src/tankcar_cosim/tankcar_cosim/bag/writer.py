@@ -13,6 +13,10 @@ Layout and records as rosbag2 (Jazzy, bag format version 9) writes them:
 
 Chunks are small (64 KiB) and the file unbuffered, so a writer killed mid-run leaves a file
 readable up to its last complete chunk (:mod:`tankcar_cosim.bag.reader` reads such files).
+
+The MCAP records are written by :class:`tankcar_cosim.bag.mcap_writer.ChunkedMcapWriter`,
+which produces the same bytes as ``mcap.writer.Writer`` (tested) at a fraction of its cost
+per message.
 """
 
 from __future__ import annotations
@@ -24,8 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from mcap.writer import CompressionType, Writer
 
+from tankcar_cosim.bag.mcap_writer import ChunkedMcapWriter
 from tankcar_cosim.messages import RECORD_TYPES, field_specs
 
 BAG_FORMAT_VERSION = 9
@@ -174,20 +178,20 @@ class BagWriter:
         self.file_name = f"{self.folder.name}_0.mcap"
         self.path = self.folder / self.file_name
         self.ros_distro = ros_distro
-        compression_type = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}.get(
-            compression, CompressionType.NONE
-        )
+        if compression not in ("zstd", "lz4", "none", ""):
+            raise BagWriteError(f"compression must be 'zstd', 'lz4' or 'none', got {compression!r}")
         # Unbuffered: each completed chunk reaches the file at once (killed writer).
         self._stream = _DirectFile(self.path)
-        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=compression_type)
+        self._writer = ChunkedMcapWriter(
+            self._stream,
+            chunk_size=chunk_size,
+            compression="" if compression == "none" else compression,
+        )
         self._writer.start(profile="ros2", library="tankcar_cosim")
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._topics: dict[str, dict[str, Any]] = {}
-        self._counts: dict[str, int] = {}
         self._sequence = 0
-        self._min_time: int | None = None
-        self._max_time: int | None = None
         self.closed = False
 
     def add_topic(
@@ -222,36 +226,50 @@ class BagWriter:
             "qos": profiles,
             "hash": type_hash,
         }
-        self._counts[topic] = 0
 
     def has_topic(self, topic: str) -> bool:
         return topic in self._channels
+
+    def channel_id(self, topic: str) -> int:
+        """The MCAP channel id of an added topic (for :meth:`write_channel`)."""
+        channel = self._channels.get(topic)
+        if channel is None:
+            raise BagWriteError(f"topic {topic} was not added to bag {self.folder}")
+        return channel
 
     def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None):
         channel = self._channels.get(topic)
         if channel is None:
             raise BagWriteError(f"topic {topic} was not added to bag {self.folder}")
+        sequence = self._sequence
+        self._sequence = sequence + 1
         self._writer.add_message(
-            channel_id=channel,
-            log_time=log_time_ns,
-            data=bytes(data),
-            publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
-            sequence=self._sequence,
+            channel,
+            log_time_ns,
+            data,
+            log_time_ns if publish_time_ns is None else publish_time_ns,
+            sequence,
         )
-        self._sequence += 1
-        self._counts[topic] += 1
-        self._min_time = log_time_ns if self._min_time is None else min(self._min_time, log_time_ns)
-        self._max_time = log_time_ns if self._max_time is None else max(self._max_time, log_time_ns)
+
+    def write_channel(self, channel_id: int, data: bytes, log_time_ns: int) -> None:
+        """:meth:`write` by channel id (:meth:`channel_id`), publish time = log time: the
+        recorder's per-message path (no topic look-up, no check of the id)."""
+        sequence = self._sequence
+        self._sequence = sequence + 1
+        self._writer.add_message(channel_id, log_time_ns, data, log_time_ns, sequence)
 
     @property
     def message_counts(self) -> dict[str, int]:
-        return dict(self._counts)
+        by_id = self._writer.channel_message_counts()
+        return {topic: by_id.get(channel, 0) for topic, channel in self._channels.items()}
 
     def bag_information(self, custom_data: Mapping[str, str] | None = None) -> dict[str, Any]:
         """``rosbag2_bagfile_information`` as rosbag2 writes it into metadata.yaml."""
-        start = self._min_time or 0
-        duration = (self._max_time - self._min_time) if self._min_time is not None else 0
-        count = sum(self._counts.values())
+        time_range = self._writer.time_range()
+        start = time_range[0] if time_range else 0
+        duration = time_range[1] - time_range[0] if time_range else 0
+        counts = self.message_counts
+        count = sum(counts.values())
         return {
             "version": BAG_FORMAT_VERSION,
             "storage_identifier": "mcap",
@@ -267,7 +285,7 @@ class BagWriter:
                         "offered_qos_profiles": info["qos"],
                         "type_description_hash": info["hash"],
                     },
-                    "message_count": self._counts[topic],
+                    "message_count": counts[topic],
                 }
                 for topic, info in self._topics.items()
             ],
