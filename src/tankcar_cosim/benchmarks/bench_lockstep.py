@@ -20,8 +20,11 @@ Measures, in the same run and the same ROS domain (a free one is reserved):
 
 Prints the figures, the load average before and after, and the ratio step / round trip
 (target: <= 3; mean step over median round trip, the issue's figure, and median step
-over median round trip with --trace). Not a test: figures depend on the machine and its
-load (write them into docs/cosim.md with the command).
+over median round trip with --trace). With ``--repeat N`` the pair (round trip, lockstep)
+is measured N times in turn and the median, minimum and maximum of the N ratios are
+printed as well: one pair moves by a factor 2 on a shared VM (steal time, vCPU wake-up),
+the median of alternating pairs does not. Not a test: figures depend on the machine and
+its load (write them into docs/cosim.md with the command).
 """
 
 from __future__ import annotations
@@ -30,10 +33,12 @@ import argparse
 import os
 import platform
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
 
+from tankcar_cosim.ros_runtime import PUBLICATION_MODE_VARIABLE, configure_middleware
 from tankcar_cosim.roundtrip import measure_lockstep_step, measure_raw_round_trip
 from tankcar_cosim.testing import release_domain_id, ros_environment, unique_domain_id
 
@@ -69,7 +74,8 @@ def shared_memory_profile(folder: str) -> str:
     return path
 
 
-def measure(args, env, label: str) -> None:
+def measure(args, env, label: str) -> float:
+    """One (round trip, lockstep) pair, printed; returns the ratio step / round trip."""
     raw = measure_raw_round_trip(count=args.count, env=env)
     step = measure_lockstep_step(
         participants=args.participants,
@@ -128,6 +134,22 @@ def measure(args, env, label: str) -> None:
             f"lockstep with recorder: {recorded['step_us']:.0f} us per step, ratio "
             f"{recorded['step_us'] / raw['median_us']:.2f}{cpu_text}"
         )
+    return ratio
+
+
+def measure_repeated(args, env, label: str) -> None:
+    ratios = []
+    for repeat in range(args.repeat):
+        suffix = f", pair {repeat + 1} of {args.repeat}" if args.repeat > 1 else ""
+        ratios.append(measure(args, env, label + suffix))
+    if args.repeat > 1:
+        print(
+            f"[{label}] ratio step / round trip over {len(ratios)} pairs: median "
+            f"{statistics.median(ratios):.2f} (min {min(ratios):.2f}, max {max(ratios):.2f}; "
+            f"{sum(r <= TARGET_RATIO for r in ratios)} of {len(ratios)} pairs <= "
+            f"{TARGET_RATIO:.0f}; publication mode "
+            f"{os.environ.get(PUBLICATION_MODE_VARIABLE, 'rmw default')})"
+        )
 
 
 def main() -> int:
@@ -135,6 +157,9 @@ def main() -> int:
     parser.add_argument("--count", type=int, default=3000, help="raw round trips")
     parser.add_argument("--steps", type=int, default=3000, help="lockstep steps")
     parser.add_argument("--participants", type=int, default=3)
+    parser.add_argument(
+        "--repeat", type=int, default=1, help="(round trip, lockstep) pairs measured in turn"
+    )
     parser.add_argument("--recorder", action="store_true", help="also run with the recorder")
     parser.add_argument("--shm", action="store_true", help="also measure with SHM user data")
     parser.add_argument("--shm-child", action="store_true", help=argparse.SUPPRESS)
@@ -145,6 +170,11 @@ def main() -> int:
     )
     args = parser.parse_args()
     os.environ["TANKCAR_EXECUTOR"] = args.executor
+    if args.repeat < 1:
+        parser.error("--repeat must be at least 1")
+    # the nodes' own default (synchronous publication) for every process of the benchmark,
+    # unless RMW_FASTRTPS_PUBLICATION_MODE is set (to compare modes)
+    configure_middleware()
     domain = unique_domain_id()
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     env = ros_environment(domain)
@@ -152,11 +182,12 @@ def main() -> int:
     if not args.shm_child:
         print(f"machine: {platform.machine()}, {os.cpu_count()} cores, load {load_before:.2f}")
         print(f"executor: {args.executor}")
+        print(f"publication mode: {os.environ[PUBLICATION_MODE_VARIABLE]}")
     try:
         if args.shm_child:
-            measure(args, env, "shared-memory user data")
+            measure_repeated(args, env, "shared-memory user data")
             return 0
-        measure(args, env, "UDP loopback user data (the workspace profile)")
+        measure_repeated(args, env, "UDP loopback user data (the workspace profile)")
         if args.shm:
             # Fast DDS reads its profile once per process: the SHM figures come from a
             # child process whose whole environment (ping, pong, nodes) has the copy.

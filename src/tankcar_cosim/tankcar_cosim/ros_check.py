@@ -185,8 +185,10 @@ def run_echo(duration_s: float | None = None) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
+    from tankcar_cosim.ros_runtime import configure_middleware
     from tankcar_msgs.msg import Signal
 
+    configure_middleware()
     rclpy.init()
     node = rclpy.create_node("tankcar_ros_check_echo")
     keep = []
@@ -234,9 +236,11 @@ class Prober:
     def __init__(self, timeout_s: float = 20.0):
         import rclpy
 
+        from tankcar_cosim.ros_runtime import configure_middleware
         from tankcar_msgs.msg import Signal
 
         self._rclpy = rclpy
+        configure_middleware()
         rclpy.init()
         self.node = rclpy.create_node("tankcar_ros_check_probe")
         self.timeout_s = timeout_s

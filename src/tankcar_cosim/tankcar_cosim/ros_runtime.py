@@ -36,6 +36,29 @@ CLOCK_TOPIC = "/clock"
 #: Node name of the recorder; the coordinator treats the participant of this name as the bag writer.
 RECORDER_NAME = "recorder"
 
+#: rmw_fastrtps reads its publication mode from this variable when a node is created.
+PUBLICATION_MODE_VARIABLE = "RMW_FASTRTPS_PUBLICATION_MODE"
+#: The mode of every tankcar process unless the user's environment chose one.
+PUBLICATION_MODE = "SYNCHRONOUS"
+
+
+def configure_middleware(environ: Any = None) -> None:
+    """Synchronous DDS publication for this process, unless its environment chose a mode.
+
+    rmw_fastrtps publishes asynchronously by default: ``publish`` queues the sample and
+    wakes a background thread that sends it, one more thread hand-off per message. The
+    lockstep is a chain of small messages, each waited for (SPEC 4.3), so that hand-off
+    is on the critical path of every step; in synchronous mode the publishing thread
+    sends the datagram itself (Fast DDS documentation, "Changing publication mode":
+    lower latency, no notification nor context switch). Measured: CPU per lockstep step
+    -10 to -20 %, step / round-trip ratio 3.4 -> 2.6 (median of 5 alternating pairs,
+    docs/cosim.md, "Benchmark"). Nothing blocks in ``publish``: every loop writer is
+    KEEP_LAST and the lockstep keeps fewer samples in flight than the history depth.
+    Must run before rclpy creates the DDS participant (:func:`init_ros` calls it).
+    """
+    environ = os.environ if environ is None else environ
+    environ.setdefault(PUBLICATION_MODE_VARIABLE, PUBLICATION_MODE)
+
 
 class SignalFlag:
     """Replaces SIGINT/SIGTERM handlers by a flag the spin loop polls."""
@@ -78,6 +101,7 @@ def init_ros(argv: list[str] | None, usage: str | None = None) -> tuple[SignalFl
     args = list(sys.argv if argv is None else argv)
     exit_if_help(args, usage)
     flag = SignalFlag()
+    configure_middleware()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     return flag, rclpy.utilities.remove_ros_args(args)
 

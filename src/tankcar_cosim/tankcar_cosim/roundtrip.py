@@ -85,9 +85,10 @@ def measure_raw_round_trip(count: int = 3000, warmup: int = 200, env=None) -> di
 
     from tankcar_cosim.processes import ProcessGroupSet
     from tankcar_cosim.qos import LOOP_QOS
-    from tankcar_cosim.ros_runtime import make_executor
+    from tankcar_cosim.ros_runtime import configure_middleware, make_executor
     from tankcar_msgs.msg import Signal as SignalMessage
 
+    configure_middleware()  # the ping publishes as the runtime's nodes do
     with ProcessGroupSet(terminate_timeout_s=3) as children:
         pong = children.start([sys.executable, "-m", "tankcar_cosim.roundtrip", "pong"], env=env)
         context = rclpy.Context()

@@ -97,8 +97,10 @@ class NodeDriver:
 
         from tankcar_cosim.qos import LOOP_QOS, qos_for
         from tankcar_cosim.ros_conversion import converter, ros_message_class
+        from tankcar_cosim.ros_runtime import configure_middleware
         from tankcar_msgs.msg import StepCommand, StepDone
 
+        configure_middleware()  # publish as the runtime's nodes do
         self._context = Context()
         rclpy.init(context=self._context)
         NodeDriver._instances += 1  # distinct node names: no rosout name clash between drivers
