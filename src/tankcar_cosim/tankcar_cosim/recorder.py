@@ -1,23 +1,35 @@
 """The recorder node: every /tankcar topic and /clock into a rosbag2-compatible MCAP bag.
 
 Raw subscriptions (serialized CDR as received; nothing is decoded but the few bytes that
-give the log time, :func:`tankcar_cosim.bag.writer.log_time_from_cdr`), KEEP_ALL and
-reliable, written by :class:`tankcar_cosim.bag.writer.BagWriter`.
+give the log time, as :func:`tankcar_cosim.bag.writer.log_time_from_cdr` reads them),
+KEEP_ALL and reliable, written by :class:`tankcar_cosim.bag.writer.BagWriter`. The node is
+served by :func:`tankcar_cosim.recorder_spin.spin_subscriptions` (one wait set, every queue
+taken empty, a step's messages per wake-up); TANKCAR_RECORDER_EXECUTOR=single or events
+serves it with an rclpy executor instead (the code before that loop, for comparison).
 
 Topics: the control topics at once; every output the participants announce in their READY
 (with its type and index offset); any other /tankcar topic found by discovery. The
 recorder's own READY lists what it records; the coordinator starts only when that covers
 every declared output. Once all messages of step k have arrived (StepCommand(k) and the
-index k + offset of every stepped output) the recorder acknowledges StepDone(k); the
-coordinator keeps it at most ``recorder_window`` steps behind, so no history overflows
-and nothing is dropped. On END or ABORT it drains what is still in flight, closes the bag
+index k + offset of every stepped output) step k is complete; the recorder acknowledges
+StepDone(k) for every k with (k + 1) % ``ack_every_steps`` == 0 (parameter, default 10)
+and for the last step of the run (from RunInfo's end time, or the step a participant
+answered with STATUS_END); an acknowledgement covers every earlier step (the coordinator
+keeps the highest). The coordinator keeps the recorder at most ``recorder_window`` (20)
+steps behind, so no history overflows and nothing is dropped; ``ack_every_steps`` must
+not exceed that window, else the recorder acknowledges its highest complete step after
+ACK_IDLE_S without a message (a stall, never a loss). The acknowledged steps are a
+function of the run alone (not of timing), so two runs record the same StepDones.
+On END or ABORT it drains what is still in flight, closes the bag
 (summary, metadata.yaml), reports StepDone(phase END/ABORT) and exits 0.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
+import struct
 import sys
 import time
 from pathlib import Path
@@ -28,10 +40,11 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from tankcar_cosim.bag import schema
 from tankcar_cosim.bag.writer import STEPPED_TYPES, BagWriter, index_from_cdr, log_time_from_cdr
-from tankcar_cosim.control_cdr import StepDoneEncoder, decode_step_command, decode_step_done
+from tankcar_cosim.control_cdr import StepCommandDecoder, StepDoneDecoder, StepDoneEncoder
 from tankcar_cosim.lockstep_node import declare_dynamic
 from tankcar_cosim.participant import ConfigurationError
 from tankcar_cosim.qos import bag_qos_for
+from tankcar_cosim.recorder_spin import spin_subscriptions
 from tankcar_cosim.ros_conversion import ros_message_class
 from tankcar_cosim.ros_runtime import (
     CLOCK_TOPIC,
@@ -57,10 +70,17 @@ CONTROL_TOPICS = {
     RUN_INFO_TOPIC: "tankcar_msgs/msg/RunInfo",
     CLOCK_TOPIC: "rosgraph_msgs/msg/Clock",
 }
-RECORDER_EXECUTOR = os.environ.get("TANKCAR_RECORDER_EXECUTOR", "single")
+#: "waitset" (recorder_spin.spin_subscriptions) or an rclpy executor: "single", "events"
+RECORDER_EXECUTOR = os.environ.get("TANKCAR_RECORDER_EXECUTOR", "waitset")
 LATCHED = -1  # offset marker of a latched output: one message, at INITIALIZE
 DRAIN_QUIET_S = 0.3
 DRAIN_MAX_S = 5.0
+ACK_EVERY_STEPS = 10
+#: without a message for this long, the highest complete step is acknowledged whatever
+#: ack_every_steps says (a coordinator window smaller than ack_every_steps)
+ACK_IDLE_S = 0.5
+TICK_S = 0.2
+_STEP_T_NS = struct.Struct("<Qq")  # uint64 step, int64 t_ns at CDR offset 4 (stepped types)
 
 
 def _subscription_qos(topic: str) -> QoSProfile:
@@ -80,6 +100,19 @@ class Recorder(Node):
         output = declare_dynamic(self, "output", "bag folder to write")
         if not output:
             raise ConfigurationError("parameter 'output' (bag folder) is required")
+        ack_every = declare_dynamic(self, "ack_every_steps", "acknowledge every N steps")
+        ack_every = ACK_EVERY_STEPS if ack_every is None else ack_every
+        if isinstance(ack_every, bool) or not isinstance(ack_every, int) or ack_every < 1:
+            raise ConfigurationError(
+                f"parameter 'ack_every_steps' must be an integer >= 1, got {ack_every!r}"
+            )
+        self.ack_every = ack_every
+        self.executor_kind = RECORDER_EXECUTOR
+        if self.executor_kind not in ("waitset", "single", "events"):
+            raise ConfigurationError(
+                "TANKCAR_RECORDER_EXECUTOR must be waitset, single or events, got "
+                f"{self.executor_kind!r}"
+            )
         self.writer = BagWriter(Path(str(output)))
         self.dt_ns = 0
         self.run_id = ""
@@ -88,8 +121,11 @@ class Recorder(Node):
         self.latest_index: dict[str, int] = {}
         self.last_command_step = -1
         self.last_command_phase = -1
-        self.acked = -1
+        self.acked = -1  # highest step acknowledged
+        self.complete_step = -1  # highest step of which everything has arrived
+        self.last_step: int | None = None  # from RunInfo (end time) or a STATUS_END answer
         self.initialize_acked = False
+        self.served: list[tuple] = []  # (subscription, callback): what the spin loop serves
         self.participants: set[str] = set()  # every participant that announced READY
         self.last_done: dict[str, int] = {}  # participant -> last STEP it answered
         self.end_step = 0
@@ -99,6 +135,8 @@ class Recorder(Node):
         self.closed = False
         self.entities_changed = False
         self._done_encoder = StepDoneEncoder("", RECORDER_NAME)  # StepDone as CDR bytes
+        self._command_decoder = StepCommandDecoder()
+        self._done_decoder = StepDoneDecoder()
         self._done_publisher = self.create_publisher(
             StepDone,
             STEP_DONE_TOPIC,
@@ -111,7 +149,8 @@ class Recorder(Node):
         )
         for topic, type_name in CONTROL_TOPICS.items():
             self._subscribe(topic, type_name)
-        wall_timer(self, 0.2, self._on_timer)
+        if self.executor_kind != "waitset":
+            wall_timer(self, TICK_S, self._on_timer)
 
     def _subscribe(self, topic: str, type_name: str, offset: int | None = None) -> None:
         if offset is not None:
@@ -125,14 +164,26 @@ class Recorder(Node):
             schema.type_hash(type_name),
             bag_qos_for(topic),
         )
-        self.subscriptions_by_topic[topic] = create_draining_subscription(
-            self,
-            ros_message_class(type_name),
-            topic,
-            lambda data, t=topic, ty=type_name: self._on_message(t, ty, data),
-            _subscription_qos(topic),
-            raw=True,
-        )
+        callback = self._handler(topic, type_name)
+        if self.executor_kind == "waitset":
+            subscription = self.create_subscription(
+                ros_message_class(type_name),
+                topic,
+                callback,
+                _subscription_qos(topic),
+                raw=True,
+            )
+        else:
+            subscription = create_draining_subscription(
+                self,
+                ros_message_class(type_name),
+                topic,
+                callback,
+                _subscription_qos(topic),
+                raw=True,
+            )
+        self.subscriptions_by_topic[topic] = subscription
+        self.served = self.served + [(subscription, callback)]
         self.entities_changed = True  # see tankcar_cosim.ros_runtime.spin
 
     def _send_done(self, step: int, phase: int, status: int, text: str = "") -> None:
@@ -142,44 +193,105 @@ class Recorder(Node):
             self._done_encoder.encode(step, phase, status, text, time.time_ns(), 0)
         )
 
-    def _on_message(self, topic: str, type_name: str, data: bytes) -> None:
-        if self.closed:
-            return
-        self.last_message_at = time.monotonic()
-        log_time = log_time_from_cdr(type_name, data, self.dt_ns)
-        self.writer.write(topic, data, log_time)
+    def _handler(self, topic: str, type_name: str):
+        """The callback of one topic: log time, write, protocol bookkeeping."""
+        channel = self.writer.channel_id(topic)
+        write = self.writer.write_channel
+        monotonic = time.monotonic
+
+        if type_name in STEPPED_TYPES:
+            step_t_ns = _STEP_T_NS.unpack_from
+
+            def on_stepped(data: bytes) -> None:
+                if self.closed:
+                    return
+                self.last_message_at = monotonic()
+                if len(data) >= 20 and data[1] == 0x01:  # CDR little endian
+                    step, t_ns = step_t_ns(data, 4)
+                else:  # as log_time_from_cdr: not little endian, do not guess
+                    step, t_ns = index_from_cdr(data), log_time_from_cdr(type_name, data, 0)
+                write(channel, data, t_ns)
+                if topic in self.stepped_offsets:
+                    self.latest_index[topic] = step
+                    self._acknowledge()
+
+            return on_stepped
+
         if topic == STEP_TOPIC:
-            command = _parse_command(data)
-            self.run_id, self.dt_ns = command["run_id"], command["dt_ns"]
-            if command["phase"] in (StepCommand.PHASE_END, StepCommand.PHASE_ABORT):
-                self.end_phase = command["phase"]
-                self.end_step = int(command["step"])
-                self.end_seen_at = time.monotonic()
-            else:
-                self.last_command_phase = command["phase"]
-                self.last_command_step = command["step"]
-        elif topic == STEP_DONE_TOPIC:
-            self._on_step_done(data)
-            return
-        elif topic in self.stepped_offsets:
-            if type_name in STEPPED_TYPES:
-                self.latest_index[topic] = index_from_cdr(data)
-            else:
+
+            def on_command(data: bytes) -> None:
+                if self.closed:
+                    return
+                self.last_message_at = monotonic()
+                command = self._command_decoder.decode(data)
+                write(channel, data, command.t_ns)
+                self.run_id, self.dt_ns = command.run_id, command.dt_ns
+                if command.phase in (StepCommand.PHASE_END, StepCommand.PHASE_ABORT):
+                    self.end_phase = command.phase
+                    self.end_step = int(command.step)
+                    self.end_seen_at = monotonic()
+                else:
+                    self.last_command_phase = command.phase
+                    self.last_command_step = command.step
+                self._acknowledge()
+
+            return on_command
+
+        if topic == STEP_DONE_TOPIC:
+
+            def on_done(data: bytes) -> None:
+                if self.closed:
+                    return
+                self.last_message_at = monotonic()
+                done = self._done_decoder.decode(data)
+                write(channel, data, done.step * self.dt_ns)
+                if done.participant != RECORDER_NAME:
+                    self._on_step_done(done)
+
+            return on_done
+
+        def on_other(data: bytes) -> None:  # /clock, RunInfo, latched outputs, discovered
+            if self.closed:
+                return
+            self.last_message_at = monotonic()
+            write(channel, data, log_time_from_cdr(type_name, data, self.dt_ns))
+            if topic == RUN_INFO_TOPIC:
+                self._on_run_info(data)
+            elif topic in self.stepped_offsets:
                 self.latest_index[topic] = 0  # latched
+                self._acknowledge()
+
+        return on_other
+
+    def _on_run_info(self, data: bytes) -> None:
+        """The last step of the run, if it is planned (``end_time_ns`` > 0): the
+        coordinator's N = ceil(end_time / dt) steps (coordinator.py), last index N - 1."""
+        from rclpy.serialization import deserialize_message
+
+        from tankcar_msgs.msg import RunInfo
+
+        info = deserialize_message(data, RunInfo)
+        if info.end_time_ns > 0 and info.macro_step_ns > 0:
+            self.last_step = math.ceil(info.end_time_ns / info.macro_step_ns) - 1
         self._acknowledge()
 
-    def _on_step_done(self, data: bytes) -> None:
-        done = decode_step_done(data)
-        if done.participant != RECORDER_NAME and done.status != StepDone.STATUS_READY:
+    def _on_step_done(self, done) -> None:
+        """A participant's StepDone (decoded): READY ports, last answers, END signal."""
+        if done.status != StepDone.STATUS_READY:
             if done.phase == StepCommand.PHASE_STEP:
                 self.last_done[done.participant] = max(
                     self.last_done.get(done.participant, -1), int(done.step)
                 )
+                if done.status == StepDone.STATUS_END:
+                    # the run ends after this step (coordinator: end_requested_by)
+                    if self.last_step is None or done.step < self.last_step:
+                        self.last_step = int(done.step)
+                    self._acknowledge()
             elif done.phase == StepCommand.PHASE_INITIALIZE:
                 self.last_done.setdefault(done.participant, -1)
-        if done.status == StepDone.STATUS_READY and done.participant != RECORDER_NAME:
-            self.participants.add(done.participant)
-        if done.status == StepDone.STATUS_READY and done.message:
+            return
+        self.participants.add(done.participant)
+        if done.message:
             try:
                 ports = json.loads(done.message).get("outputs", [])
             except json.JSONDecodeError:
@@ -211,14 +323,40 @@ class Recorder(Node):
                 self._send_done(0, StepCommand.PHASE_INITIALIZE, StepDone.STATUS_OK)
         if self.last_command_phase != StepCommand.PHASE_STEP or not self.initialize_acked:
             return
-        while self.acked < self.last_command_step and self._complete(self.acked + 1):
-            self.acked += 1
+        complete = self.complete_step
+        while complete < self.last_command_step and self._complete(complete + 1):
+            complete += 1
+        self.complete_step = complete
+        if complete <= self.acked:
+            return
+        # every step k <= complete with (k + 1) % ack_every == 0, in order, then the last
+        every = self.ack_every
+        step = (self.acked + 1) // every * every + every - 1  # first such k > acked
+        while step <= complete:
+            self.acked = step
+            self._send_done(step, StepCommand.PHASE_STEP, StepDone.STATUS_OK)
+            step += every
+        if self.last_step is not None and self.acked < self.last_step <= complete:
+            self.acked = self.last_step
+            self._send_done(self.acked, StepCommand.PHASE_STEP, StepDone.STATUS_OK)
+
+    def _acknowledge_when_idle(self) -> None:
+        """Acknowledge the highest complete step after ACK_IDLE_S without a message: the
+        coordinator may be waiting for it (a window below ack_every_steps, or a last step
+        the recorder could not know)."""
+        if (
+            self.end_phase is None
+            and self.complete_step > self.acked
+            and time.monotonic() - self.last_message_at > ACK_IDLE_S
+        ):
+            self.acked = self.complete_step
             self._send_done(self.acked, StepCommand.PHASE_STEP, StepDone.STATUS_OK)
 
     def _on_timer(self) -> None:
         # a sample the executor did not announce is taken at the latest here (0.2 s), so
         # an acknowledgement the coordinator waits for at the end of a run never hangs
         self.take_pending()
+        self._acknowledge_when_idle()
         if self.last_command_phase < 0 and self.end_phase is None:
             # READY until the run starts: what we record
             self._discover()
@@ -256,25 +394,12 @@ class Recorder(Node):
 
     def take_pending(self) -> int:
         """Write every message still queued in a reader (after the spin loop has ended)."""
-        return sum(
-            take_all(subscription, subscription.callback)
-            for subscription in self.subscriptions_by_topic.values()
-        )
+        return sum(take_all(subscription, callback) for subscription, callback in self.served)
 
     def close(self) -> None:
         if not self.closed:
             self.closed = True
             self.writer.close()
-
-
-def _parse_command(data: bytes) -> dict:
-    command = decode_step_command(data)
-    return {
-        "run_id": command.run_id,
-        "phase": command.phase,
-        "step": command.step,
-        "dt_ns": command.dt_ns,
-    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -285,10 +410,22 @@ def main(argv: list[str] | None = None) -> int:
             node = Recorder()
         except (ConfigurationError, ValueError) as error:
             return fail(f"configuration error: {error}", RECORDER_NAME)
-        # SingleThreadedExecutor: the recorder creates subscriptions while it runs and must
-        # lose nothing at the end, two things the EventsExecutor gets wrong (docs/cosim.md,
-        # "EventsExecutor caveats"); it is off the critical path (acknowledgement window).
-        spin(node, node.drained, flag, executor_kind=RECORDER_EXECUTOR)
+        # The recorder creates subscriptions while it runs and must lose nothing at the
+        # end, two things the EventsExecutor gets wrong (docs/cosim.md, "EventsExecutor
+        # caveats"); its own wait-set loop does both at a fraction of the
+        # SingleThreadedExecutor's cost (recorder_spin).
+        if node.executor_kind == "waitset":
+            spin_subscriptions(
+                node.context,
+                lambda: node.served,
+                node.drained,
+                lambda: flag.signum is not None,
+                tick=node._on_timer,
+                tick_period_s=TICK_S,
+                profile_name=node.get_name(),
+            )
+        else:
+            spin(node, node.drained, flag, executor_kind=node.executor_kind)
         late = node.take_pending()
         if late:
             print(f"recorder: {late} message(s) taken after the spin loop", file=sys.stderr)
