@@ -74,6 +74,33 @@ def processes_mentioning(text: str) -> list[int]:
     return found
 
 
+def log_tails(logs: Path, lines: int = 20) -> str:
+    """The last lines of every process log of a run (``tankcar run`` writes ``logs/``), for
+    failure messages: a failed run must say why in the test report itself."""
+    parts = []
+    for log in sorted(logs.glob("*.log")):
+        text = log.read_text(errors="replace").strip().splitlines()[-lines:]
+        parts.append(f"--- {log.name}\n" + "\n".join(text))
+    return "\n".join(parts) or f"(no logs in {logs})"
+
+
+def wait_for_progress(coordinator, min_step: int) -> str:
+    """Read the coordinator's stdout until a progress line with step > ``min_step``.
+
+    Fails with what the coordinator said if it ends first (a run that failed early must
+    not be mistaken for the event the test is about, e.g. a kill or a signal)."""
+    seen = []
+    for raw in coordinator.stdout:
+        line = raw.decode(errors="replace")
+        seen.append(line)
+        if line.startswith("progress") and int(line.split()[1].split("=")[1]) > min_step:
+            return "".join(seen)
+    pytest.fail(
+        f"the coordinator ended (status {coordinator.wait(timeout=30)}) before step "
+        f"{min_step + 1}:\n{''.join(seen)}"
+    )
+
+
 def start_run(procs, scenario, out: Path, tmp: Path, order, delays=None, env=None):
     """Start the processes of a scenario in ``order`` (names), with optional delays [s]."""
     out.mkdir(parents=True, exist_ok=True)
@@ -118,7 +145,8 @@ def oscillator_bags(tmp_path_factory):
                 os.environ.pop("ROS_DOMAIN_ID", None)
             else:
                 os.environ["ROS_DOMAIN_ID"] = previous
-        assert code == 0, f"{label} run failed; logs in {root / label / 'logs'}"
+        logs = root / label / "logs"
+        assert code == 0, f"{label} run failed (status {code}); logs in {logs}:\n{log_tails(logs)}"
         bags[label] = root / label
     return bags
 
@@ -190,10 +218,7 @@ def test_killed_participant_aborts_the_run_naming_it(ros_domain, ros_processes, 
     order = ["coordinator", "recorder", "mass", "spring"]
     started = start_run(ros_processes, scenario, out, tmp_path, order, env=env)
     coordinator = started["coordinator"]
-    for raw in coordinator.stdout:  # wait until the run is well under way
-        line = raw.decode()
-        if line.startswith("progress") and int(line.split()[1].split("=")[1]) > 100:
-            break
+    wait_for_progress(coordinator, 100)  # the run is well under way
     os.killpg(started["spring"].pid, signal.SIGKILL)
     killed_at = time.monotonic()
     rest = coordinator.stdout.read().decode()
@@ -281,9 +306,16 @@ def test_ctrl_c_on_tankcar_run_aborts_and_leaves_no_process(ros_domain, tmp_path
     command += ["--set", "run.end_time_s=600"]
     with running_processes() as procs:
         runner = procs.start(command, env=env, stderr=subprocess.PIPE, name="runner")
+        seen = []
         for raw in runner.stderr:
+            seen.append(raw.decode(errors="replace"))
             if b"real-time factor" in raw:
                 break
+        else:  # the run failed before it was under way: that is not what this test is about
+            pytest.fail(
+                f"`tankcar run` ended (status {runner.wait(timeout=30)}) before its first "
+                f"progress line:\n{''.join(seen)}\n{log_tails(out / 'logs')}"
+            )
         time.sleep(0.5)
         runner.send_signal(signal.SIGINT)
         rest = runner.communicate(timeout=40)[1].decode()
@@ -357,10 +389,7 @@ def test_killed_recorder_leaves_a_readable_bag(ros_domain, ros_processes, tmp_pa
     order = ["recorder", "coordinator", "mass", "spring"]
     started = start_run(ros_processes, scenario, out, tmp_path, order, env=env)
     coordinator = started["coordinator"]
-    for raw in coordinator.stdout:
-        line = raw.decode()
-        if line.startswith("progress") and int(line.split()[1].split("=")[1]) > 1500:
-            break
+    wait_for_progress(coordinator, 1500)
     os.killpg(started["recorder"].pid, signal.SIGKILL)
     rest = coordinator.stdout.read().decode()
     assert coordinator.wait(timeout=30) == 1
@@ -390,9 +419,7 @@ def test_receiver_refuses_a_foreign_index_over_dds(ros_domain, ros_processes, tm
         env=env,
     )
     coordinator = started["coordinator"]
-    for raw in coordinator.stdout:
-        if raw.startswith(b"progress") and int(raw.split()[1].split(b"=")[1]) > 50:
-            break
+    wait_for_progress(coordinator, 50)
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node("rogue", context=context)
@@ -481,3 +508,53 @@ def test_bytes_from_another_process_equal_the_in_process_bytes(ros_domain, ros_p
         ):
             expected = zero_padding(record.ROS_TYPE, serialize_record(record))
             assert received[topic][n] == expected, (topic, n)
+
+
+def test_recorder_survives_a_ready_that_subscribes_while_it_takes_queues(ros_domain, tmp_path):
+    """Regression (docs/cosim.md, "The rare failure of test_cosim_ros.py"): the
+    recorder's timer takes every queue empty (take_pending); a participant's READY taken
+    there makes the recorder subscribe to the outputs it announces, i.e. add to the dict
+    being iterated. That raised 'dictionary changed size during iteration' and the
+    recorder exited 1 before the start, about once in 20 oscillator runs at load 5 (the
+    READY arrived between the executor's wait and the timer). Here deterministic: the
+    READY is published without spinning, so it is still queued when take_pending runs.
+    The recorder must iterate a snapshot of its subscriptions (a copy, or a list that
+    ``_subscribe`` replaces instead of growing)."""
+    import json
+
+    import rclpy
+    from rclpy.duration import Duration
+
+    from tankcar_cosim.qos import LOOP_QOS
+    from tankcar_cosim.recorder import Recorder
+    from tankcar_cosim.ros_runtime import STEP_DONE_TOPIC
+    from tankcar_msgs.msg import StepDone
+
+    rclpy.init(args=["--ros-args", "-p", f"output:={tmp_path / 'bag'}"])
+    recorder = announcer = None
+    try:
+        recorder = Recorder()
+        announcer = rclpy.create_node("announcer")
+        publisher = announcer.create_publisher(StepDone, STEP_DONE_TOPIC, LOOP_QOS)
+        deadline = time.monotonic() + 10
+        while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        ports = {
+            "inputs": [],
+            "outputs": [{"topic": MASS_STATE, "type": "tankcar_msgs/msg/Signal"}],
+        }
+        ready = StepDone(participant="mass", status=StepDone.STATUS_READY)
+        ready.message = json.dumps(ports)
+        publisher.publish(ready)
+        assert publisher.wait_for_all_acked(Duration(seconds=10))
+        assert MASS_STATE not in recorder.subscriptions_by_topic
+        assert recorder.take_pending() == 1  # the READY, and it subscribed while taken
+        assert MASS_STATE in recorder.subscriptions_by_topic
+        assert recorder.stepped_offsets[MASS_STATE] == 0
+    finally:
+        if recorder is not None:
+            recorder.close()
+            recorder.destroy_node()
+        if announcer is not None:
+            announcer.destroy_node()
+        rclpy.shutdown()
