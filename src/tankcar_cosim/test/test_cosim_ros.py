@@ -305,7 +305,15 @@ def test_ctrl_c_on_tankcar_run_aborts_and_leaves_no_process(ros_domain, tmp_path
     command = [sys.executable, "-m", "tankcar_cosim.run_cli", str(OSCILLATOR), "--out", str(out)]
     command += ["--set", "run.end_time_s=600"]
     with running_processes() as procs:
-        runner = procs.start(command, env=env, stderr=subprocess.PIPE, name="runner")
+        # A child inherits an ignored SIGINT (a shell without job control ignores it in
+        # background commands: `pytest ... &` in a script or CI step), and Python then
+        # keeps it ignored: the runner would never see the Ctrl-C this test sends. A
+        # handler is not inherited (exec resets it to the default), so install one here.
+        previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+        try:
+            runner = procs.start(command, env=env, stderr=subprocess.PIPE, name="runner")
+        finally:
+            signal.signal(signal.SIGINT, previous)
         seen = []
         for raw in runner.stderr:
             seen.append(raw.decode(errors="replace"))
