@@ -18,11 +18,13 @@ from __future__ import annotations
 import numpy as np
 
 from .bodies import DOF_PER_BODY, RigidPart, combine_rigid_parts
+from .elements import kernel
 from .equilibrium import static_equilibrium
 from .integrator import SemiImplicitEuler
 from .kinematics import angle_rates
 from .model import build_tank_car
 from .params import VehicleParameterError, VehicleParameters
+from .system import Kinematics
 
 #: Sub-step justified by the convergence study in docs/vehicle.md.
 DEFAULT_SUBSTEP_S = 1.0e-4
@@ -117,6 +119,28 @@ class TankCarVehicle:
         arm = kin.rotation[i] @ (self.tank_axis_point() - system.bodies.reference_position[i])
         return kin, acc[i], i, arm
 
+    def _car_body_rotation(self):
+        """(R, i, arm) of the car body for the current state, without evaluating forces.
+
+        R is the rotation the force evaluation uses for the car body: the compiled
+        kernel's ``_rotation`` when the system runs compiled, else the numpy
+        ``Kinematics``; so the wrench written from it is bit for bit the one a full
+        evaluation's kinematics gave (tested), at a fraction of the cost (the liquid-cargo
+        node calls this once per macro step). arm = R (r_O - r_cg,ref), world axes.
+        """
+        system = self.system
+        i = system.bodies.index("car_body")
+        q = self.integrator.q
+        if system.use_compiled:
+            rotation = np.empty((3, 3))
+            base = DOF_PER_BODY * i
+            chi = 0.0 if system.bodies.spins[i] else q[base + 4]
+            kernel._rotation(q[base + 3], chi, q[base + 5], rotation)
+        else:
+            rotation = Kinematics(system, q, self.integrator.u).rotation[i]
+        arm = rotation @ (self.tank_axis_point() - system.bodies.reference_position[i])
+        return rotation, i, arm
+
     def tank_motion(self) -> dict:
         """Motion of the tank axis point O in the tank (= car body) frame.
 
@@ -157,8 +181,7 @@ class TankCarVehicle:
             raise VehicleParameterError("tank wrench: force and moment need 3 components")
         if not (np.all(np.isfinite(force_tank)) and np.all(np.isfinite(moment_tank))):
             raise VehicleParameterError("tank wrench holds non-finite values")
-        kin, _, i, arm = self._car_body_kinematics()
-        rotation = kin.rotation[i]
+        rotation, i, arm = self._car_body_rotation()
         force = rotation @ force_tank
         self.system.external_wrench[i, :3] = force
         self.system.external_wrench[i, 3:] = rotation @ moment_tank + np.cross(arm, force)

@@ -132,3 +132,33 @@ def test_macro_step_partition_does_not_change_the_result():
     assert np.array_equal(finals[0][0], finals[1][0])
     assert np.array_equal(finals[0][1], finals[1][1])
     assert np.any(finals[0][1] != 0.0)  # friction really engaged
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+def test_tank_wrench_uses_the_rotation_of_a_full_evaluation_bit_for_bit(compiled):
+    """set_tank_wrench takes the car body's rotation without evaluating forces; the wrench
+    it writes equals, bit for bit, the one built from a full force evaluation's kinematics
+    (the former implementation: R and the arm from system.evaluate), on a rolled, yawed,
+    moving car, with the compiled kernel and with numpy."""
+    from tankcar_vehicle.elements import kernel
+
+    if compiled and not kernel.AVAILABLE:
+        pytest.skip("numba not installed")
+    car = TankCarVehicle.from_config("tankcar_loaded")
+    car.initialize()
+    car.system.use_compiled = compiled
+    car.integrator.u[1] = 0.05
+    car.integrator.u[3] = 0.02
+    car.integrator.u[5] = 0.01
+    car.do_step(0.05)
+    force_tank, moment_tank = np.array([150.0, 2500.0, -80.0]), np.array([40.0, -7.0, 300.0])
+    car.system.forget_evaluation()
+    _, _, _, kin = car.system.evaluate(car.integrator.t, car.integrator.q, car.integrator.u, 0.0)
+    i = car.system.bodies.index("car_body")
+    rotation = kin.rotation[i]
+    assert abs(car.integrator.q[3]) > 1e-5  # the car body is really rolled
+    arm = rotation @ (car.tank_axis_point() - car.system.bodies.reference_position[i])
+    force = rotation @ force_tank
+    expected = np.concatenate([force, rotation @ moment_tank + np.cross(arm, force)])
+    car.set_tank_wrench(force_tank, moment_tank)
+    assert np.array_equal(car.system.external_wrench[i], expected)
