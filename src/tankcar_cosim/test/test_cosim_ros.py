@@ -220,10 +220,10 @@ def test_killed_participant_aborts_the_run_naming_it(ros_domain, ros_processes, 
     coordinator = started["coordinator"]
     wait_for_progress(coordinator, 100)  # the run is well under way
     os.killpg(started["spring"].pid, signal.SIGKILL)
-    killed_at = time.monotonic()
+    killed_at, killed_wall_ns = time.monotonic(), time.time_ns()
     rest = coordinator.stdout.read().decode()
     assert coordinator.wait(timeout=20) == 1
-    assert time.monotonic() - killed_at < 2 + 3  # the step timeout plus the closing
+    exited_after_s = time.monotonic() - killed_at
     assert "no StepDone from spring within 2.0 s" in rest
     assert started["mass"].wait(timeout=10) == 2  # aborted because of another
     assert started["recorder"].wait(timeout=10) == 0
@@ -235,6 +235,15 @@ def test_killed_participant_aborts_the_run_naming_it(ros_domain, ros_processes, 
     assert "step " + str(failed_step) in commands[-1].reason
     forces = [r.step for r in reader.records(SPRING_FORCE)]
     assert forces[: failed_step + 1] == list(range(failed_step + 1))  # every step before
+    # The abort (the ABORT command's wall clock stamp): within the step timeout of the
+    # kill, plus the coordinator's 0.05 s timer and scheduling delay (2.00-2.05 s measured
+    # at load 5). The exit comes later: the coordinator waits up to 2 s for every reader
+    # to acknowledge the ABORT (the killed spring's never does), then for the recorder to
+    # close the bag (4.1-4.25 s from the kill at load 5): bounded separately, so that a
+    # loaded machine's slower closing is not taken for a late abort.
+    detected_after_s = (commands[-1].wall_time_ns - killed_wall_ns) * 1e-9
+    assert 0 < detected_after_s < 2 + 1
+    assert exited_after_s < 2 + 2 + 3
 
 
 def test_participants_in_any_order_and_late(ros_domain, ros_processes, tmp_path):
