@@ -217,29 +217,43 @@ def _layout(elements: tuple[str, ...], start: int) -> tuple[struct.Struct, int]:
 
 class RecordDecoder:
     """Decodes CDR samples of one message type into records (absolute buffer offsets:
-    the body starts at 4, alignment is relative to it)."""
+    the body starts at 4, alignment is relative to it).
+
+    The reading steps are built once per type: a run of scalars is one ``struct`` per
+    starting alignment; a run of fixed-size float arrays (TrackInput has 13 float64[5]
+    in a row) is one ``np.frombuffer`` whose float64 copy the fields share as disjoint
+    views (each writable; no padding can fall between them, every array being a whole
+    number of aligned items).
+    """
 
     def __init__(self, type_name: str):
         self.record_type = record_class(type_name)
         self.type_name = self.record_type.ROS_TYPE
-        self._steps: list[tuple] = []
-        group: list = []
+        self._steps: list[Callable] = []
+        scalars: list = []
+        block: list = []
 
-        def flush_group() -> None:
-            if group:
-                names = tuple(spec.name for spec in group)
-                elements = tuple(spec.element for spec in group)
-                layouts = {key: _layout(elements, key) for key in range(8)}
-                self._steps.append(("scalars", names, layouts))
-                group.clear()
+        def flush() -> None:
+            if scalars:
+                self._steps.append(self._scalar_step(tuple(scalars)))
+                scalars.clear()
+            if block:
+                self._steps.append(self._block_step(tuple(block)))
+                block.clear()
 
         for spec in field_specs(self.record_type):
             if not spec.is_array and spec.element != "string":
-                group.append(spec)
+                if block:
+                    flush()
+                scalars.append(spec)
+            elif spec.is_array and spec.size and spec.element in _NUMPY:
+                if scalars or (block and block[0].element != spec.element):
+                    flush()
+                block.append(spec)
             else:
-                flush_group()
-                self._steps.append(("field", spec))
-        flush_group()
+                flush()
+                self._steps.append(self._field_step(spec))
+        flush()
 
     def decode(self, data: bytes) -> Any:
         if len(data) < 4 or data[:2] != b"\x00\x01":
@@ -251,12 +265,7 @@ class RecordDecoder:
             values: dict[str, Any] = {}
             offset = 4
             for step in self._steps:
-                if step[0] == "scalars":
-                    packer, size = step[2][(offset - 4) & 7]
-                    values.update(zip(step[1], packer.unpack_from(data, offset), strict=True))
-                    offset += size
-                else:
-                    offset = self._read_field(step[1], data, offset, values)
+                offset = step(data, offset, values)
         except struct.error as error:
             raise RecordDecodingError(f"{self.type_name}: truncated sample ({error})") from None
         if offset > len(data):
@@ -265,49 +274,98 @@ class RecordDecoder:
             )
         return self.record_type(**values)
 
-    def _read_field(self, spec, data: bytes, offset: int, values: dict) -> int:
-        def count_at(offset: int) -> tuple[int, int]:
+    # --- reading steps: step(data, offset, values) -> offset after the field(s) ----------
+
+    @staticmethod
+    def _scalar_step(specs: tuple) -> Callable:
+        names = tuple(spec.name for spec in specs)
+        elements = tuple(spec.element for spec in specs)
+        layouts = [_layout(elements, key) for key in range(8)]
+
+        def read(data: bytes, offset: int, values: dict) -> int:
+            packer, size = layouts[(offset - 4) & 7]
+            values.update(zip(names, packer.unpack_from(data, offset), strict=True))
+            return offset + size
+
+        return read
+
+    def _block_step(self, specs: tuple) -> Callable:
+        dtype = _NUMPY[specs[0].element]
+        item = _SCALARS[specs[0].element][1]
+        total = sum(spec.size for spec in specs)
+        slices, start = [], 0
+        for spec in specs:
+            slices.append((spec.name, start, start + spec.size))
+            start += spec.size
+        label = f"{self.type_name}.{specs[0].name}"
+
+        def read(data: bytes, offset: int, values: dict) -> int:
+            offset += -(offset - 4) & (item - 1)
+            end = offset + total * item
+            if end > len(data):
+                raise RecordDecodingError(f"{label}: {total} elements exceed the sample")
+            array = np.frombuffer(data, dtype, total, offset).astype(np.float64)
+            for name, first, stop in slices:
+                values[name] = array[first:stop]
+            return end
+
+        return read
+
+    def _field_step(self, spec) -> Callable:
+        label = f"{self.type_name}.{spec.name}"
+        name = spec.name
+
+        def count_at(data: bytes, offset: int) -> tuple[int, int]:
             offset += -(offset - 4) & 3
             return _U32.unpack_from(data, offset)[0], offset + 4
 
-        def string_at(offset: int) -> tuple[str, int]:
-            length, offset = count_at(offset)
+        def string_at(data: bytes, offset: int) -> tuple[str, int]:
+            length, offset = count_at(data, offset)
             end = offset + length
             if length == 0 or end > len(data):
-                raise RecordDecodingError(f"{self.type_name}.{spec.name}: bad string")
+                raise RecordDecodingError(f"{label}: bad string")
             return data[offset : end - 1].decode(), end
 
-        if spec.element == "string":
-            if not spec.is_array:
-                values[spec.name], offset = string_at(offset)
+        if spec.element == "string" and not spec.is_array:
+
+            def read_string(data: bytes, offset: int, values: dict) -> int:
+                values[name], offset = string_at(data, offset)
                 return offset
-            count = spec.size
-            if count is None:
-                count, offset = count_at(offset)
-            texts = []
-            for _ in range(count):
-                text, offset = string_at(offset)
-                texts.append(text)
-            values[spec.name] = texts
-            return offset
-        count = spec.size
-        if count is None:
-            count, offset = count_at(offset)
+
+            return read_string
+        fixed = spec.size
+        if spec.element == "string":
+
+            def read_strings(data: bytes, offset: int, values: dict) -> int:
+                count = fixed
+                if count is None:
+                    count, offset = count_at(data, offset)
+                texts = []
+                for _ in range(count):
+                    text, offset = string_at(data, offset)
+                    texts.append(text)
+                values[name] = texts
+                return offset
+
+            return read_strings
         item = _SCALARS[spec.element][1]
-        if count:
-            offset += -(offset - 4) & (item - 1)
-        end = offset + count * item
-        if end > len(data):
-            raise RecordDecodingError(
-                f"{self.type_name}.{spec.name}: {count} elements exceed the sample"
-            )
-        if spec.element == "bool":
-            values[spec.name] = np.frombuffer(data, np.uint8, count, offset).astype(np.bool_)
-        else:
-            values[spec.name] = np.frombuffer(data, _NUMPY[spec.element], count, offset).astype(
-                np.float64
-            )
-        return end
+        is_bool = spec.element == "bool"
+        dtype = np.uint8 if is_bool else _NUMPY[spec.element]
+
+        def read_array(data: bytes, offset: int, values: dict) -> int:
+            count = fixed
+            if count is None:
+                count, offset = count_at(data, offset)
+            if count:
+                offset += -(offset - 4) & (item - 1)
+            end = offset + count * item
+            if end > len(data):
+                raise RecordDecodingError(f"{label}: {count} elements exceed the sample")
+            array = np.frombuffer(data, dtype, count, offset)
+            values[name] = array.astype(np.bool_) if is_bool else array.astype(np.float64)
+            return end
+
+        return read_array
 
 
 @functools.cache

@@ -97,6 +97,22 @@ def test_nan_is_refused_naming_topic_and_field():
         check_record(scalar, "/tankcar/track_input")
 
 
+def test_every_non_finite_array_element_is_refused_and_extreme_finite_values_pass():
+    """The array check (one dot product with zeros: x * 0 is NaN exactly for NaN and
+    +-inf, IEEE 754) against np.isfinite, element by element, for every position, and
+    the largest and smallest finite doubles, signed zeros and subnormals."""
+    finite = np.array([1.7976931348623157e308, -1.7976931348623157e308, 5e-324, -0.0, 0.0])
+    check_record(TrackInput(curvature=finite), "/tankcar/track_input")
+    for bad in (np.nan, np.inf, -np.inf):
+        for index in range(5):
+            values = finite.copy()
+            values[index] = bad
+            with pytest.raises(NonFiniteValueError, match=rf"TrackInput\.curvature\[{index}\]"):
+                check_record(TrackInput(curvature=values), "/tankcar/track_input")
+    ints = Signal(step=1, t_ns=2, names=["a", "b"], values=np.array([3, 4]))
+    check_record(ints, "/tankcar/x")  # an integer array in a float field is finite
+
+
 def test_wrong_array_size_is_refused():
     record = TrackInput(curvature=np.zeros(4))
     with pytest.raises(InvalidRecordError, match=r"TrackInput\.curvature must be float64\[5\]"):

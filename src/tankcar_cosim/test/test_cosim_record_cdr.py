@@ -108,3 +108,31 @@ def test_a_truncated_sample_is_refused_naming_the_type():
     for cut in (6, 20, len(data) - 8):
         with pytest.raises(RecordDecodingError, match="tankcar_msgs/msg/Signal"):
             decoder.decode(data[:cut])
+
+
+def test_fixed_arrays_read_as_one_block_are_independent_writable_float64():
+    """The 13 float64[5] of TrackInput are read in one block (views of one array): each
+    field is writable float64 of its own size, and writing one changes no other."""
+    type_name = "tankcar_msgs/msg/TrackInput"
+    cls = RECORD_TYPES[type_name]
+    record = random_record(cls, np.random.default_rng(3))
+    decoded = record_decoder(type_name).decode(record_encoder(type_name).encode(record))
+    arrays = [s.name for s in field_specs(cls) if s.is_array and s.element == "float64"]
+    assert len(arrays) == 13
+    before = {name: getattr(decoded, name).copy() for name in arrays}
+    for name in arrays:
+        value = getattr(decoded, name)
+        assert value.dtype == np.float64 and value.shape == (5,) and value.flags.writeable
+        np.testing.assert_array_equal(value, getattr(record, name))
+    getattr(decoded, arrays[4])[:] = 7.0
+    for name in arrays:
+        expected = np.full(5, 7.0) if name == arrays[4] else before[name]
+        np.testing.assert_array_equal(getattr(decoded, name), expected)
+
+
+def test_a_sample_cut_inside_a_block_of_fixed_arrays_is_refused():
+    type_name = "tankcar_msgs/msg/TrackInput"
+    record = random_record(RECORD_TYPES[type_name], np.random.default_rng(4))
+    data = record_encoder(type_name).encode(record)
+    with pytest.raises(RecordDecodingError, match=r"TrackInput\.s: 65 elements exceed"):
+        record_decoder(type_name).decode(data[: len(data) - 100])
