@@ -18,9 +18,10 @@ answered with STATUS_END); an acknowledgement covers every earlier step (the coo
 keeps the highest). The coordinator keeps the recorder at most ``recorder_window`` (20)
 steps behind, so no history overflows and nothing is dropped; ``ack_every_steps`` must
 not exceed that window, else the recorder acknowledges its highest complete step after
-ACK_IDLE_S without a message (a stall, never a loss). The acknowledged steps are a
-function of the run alone (not of timing), so two runs record the same StepDones.
-On END or ABORT it drains what is still in flight, closes the bag
+ACK_IDLE_S without a message once it holds everything commanded (a stall, never a loss).
+The acknowledged steps are a function of the run alone (not of timing, barring that
+stall), so two runs record the same StepDones. On END or ABORT at step k it drains what
+is still in flight (everything of step k - 1, then a quiet moment), closes the bag
 (summary, metadata.yaml), reports StepDone(phase END/ABORT) and exits 0.
 """
 
@@ -76,9 +77,12 @@ LATCHED = -1  # offset marker of a latched output: one message, at INITIALIZE
 DRAIN_QUIET_S = 0.3
 DRAIN_MAX_S = 5.0
 ACK_EVERY_STEPS = 10
-#: without a message for this long, the highest complete step is acknowledged whatever
-#: ack_every_steps says (a coordinator window smaller than ack_every_steps)
-ACK_IDLE_S = 0.5
+#: with everything commanded so far complete and no message for this long, the highest
+#: complete step is acknowledged whatever ack_every_steps says: the coordinator must be
+#: waiting for it (its window is smaller than ack_every_steps). Long, because a sample
+#: DDS resends can leave the recorder idle for a while in a healthy run, and an ack off
+#: the fixed indices makes two runs' bags differ in their recorder StepDones.
+ACK_IDLE_S = 2.0
 TICK_S = 0.2
 _STEP_T_NS = struct.Struct("<Qq")  # uint64 step, int64 t_ns at CDR offset 4 (stepped types)
 
@@ -341,12 +345,13 @@ class Recorder(Node):
             self._send_done(self.acked, StepCommand.PHASE_STEP, StepDone.STATUS_OK)
 
     def _acknowledge_when_idle(self) -> None:
-        """Acknowledge the highest complete step after ACK_IDLE_S without a message: the
-        coordinator may be waiting for it (a window below ack_every_steps, or a last step
-        the recorder could not know)."""
+        """Acknowledge the highest complete step when it is the last commanded one and
+        ACK_IDLE_S passed without a message: the coordinator may be waiting for it (a
+        window below ack_every_steps, or a last step the recorder could not know)."""
         if (
             self.end_phase is None
             and self.complete_step > self.acked
+            and self.complete_step == self.last_command_step
             and time.monotonic() - self.last_message_at > ACK_IDLE_S
         ):
             self.acked = self.complete_step
@@ -378,17 +383,20 @@ class Recorder(Node):
                     self.get_logger().warning(f"not recording {topic} ({types[0]}): {error}")
 
     def drained(self) -> bool:
-        """After END: every participant's StepDone of the last step is in (a sample that
-        DDS has to resend can arrive after END), at most DRAIN_MAX_S. After ABORT: quiet
-        for DRAIN_QUIET_S."""
+        """After END or ABORT at step k: everything of step k - 1 is in (every message the
+        step needs and every participant's StepDone of it: the coordinator commanded k, so
+        all of them were sent; a sample that DDS has to resend can arrive a while after
+        END/ABORT), then DRAIN_QUIET_S without a message; at most DRAIN_MAX_S in all."""
         if self.end_phase is None:
             return False
         now = time.monotonic()
         if now - self.end_seen_at > DRAIN_MAX_S:
             return True
-        if self.end_phase == StepCommand.PHASE_END and self.end_step > 0:
+        if self.end_step > 0:
             last = self.end_step - 1
             if any(self.last_done.get(name, -2) < last for name in self.participants):
+                return False
+            if self.last_command_phase == StepCommand.PHASE_STEP and self.complete_step < last:
                 return False
         return now - self.last_message_at > DRAIN_QUIET_S
 

@@ -180,7 +180,9 @@ def test_a_participant_ending_the_run_makes_its_step_the_last(recorder_node):
 def test_idle_recorder_acknowledges_its_highest_complete_step(recorder_node):
     """ack_every_steps (100) above the coordinator's window: the coordinator would wait
     forever; after ACK_IDLE_S without a message the recorder acknowledges step 6, its
-    highest complete one (not before: a busy run keeps the fixed indices)."""
+    highest complete one, which is the last commanded one (not before: a busy run keeps
+    the fixed indices; not while a commanded step is incomplete: that is DDS resending,
+    not the coordinator waiting)."""
     from tankcar_cosim import recorder as recorder_module
     from tankcar_cosim.ros_runtime import STEP_TOPIC
     from tankcar_msgs.msg import StepCommand
@@ -192,7 +194,11 @@ def test_idle_recorder_acknowledges_its_highest_complete_step(recorder_node):
         _deliver(node, DATA_TOPIC, _signal(k + 1))
     node._acknowledge_when_idle()
     assert _steps(node.sent, StepCommand.PHASE_STEP) == []
+    _deliver(node, STEP_TOPIC, _command(StepCommand.PHASE_STEP, 7))  # its data missing
     node.last_message_at -= recorder_module.ACK_IDLE_S + 0.01
+    node._acknowledge_when_idle()
+    assert _steps(node.sent, StepCommand.PHASE_STEP) == []
+    node.last_command_step = 6  # as if command 7 had not come: the coordinator waits
     node._acknowledge_when_idle()
     assert _steps(node.sent, StepCommand.PHASE_STEP) == [6]
 
@@ -496,5 +502,6 @@ def test_recorder_process_closes_the_bag_on_abort_with_everything_sent(
     assert status == 0
     reader = BagReader(out)
     assert not reader.truncated and reader.metadata is not None
-    assert [r.step for r in reader.records(DATA_TOPIC)] == list(range(151))
+    recorded = [r.step for r in reader.records(DATA_TOPIC)]
+    assert recorded == list(range(151)), sorted(set(range(151)) - set(recorded))
     assert [c.step for c in reader.records("/tankcar/step")][-1] == 150
