@@ -5,6 +5,10 @@ signal to the group reaches the child and everything it started, and a Ctrl-C in
 terminal reaches only the owner, which then decides how to end the children. On exit
 of :class:`ProcessGroupSet` (normal, exception or KeyboardInterrupt) every group still
 alive gets SIGTERM, then SIGKILL after a grace period.
+
+A child whose ROS_DOMAIN_ID this process reserved (:mod:`tankcar_cosim.testing`) inherits
+the reservation's lock descriptor, so the domain stays reserved while the child lives,
+should the owner die without ending it (SIGKILL, SIGTERM to pytest).
 """
 
 from __future__ import annotations
@@ -61,16 +65,26 @@ class ProcessGroupSet:
         cwd: str | Path | None = None,
     ) -> subprocess.Popen:
         """Start ``command`` in a new session; ``name`` (unique) keys it in ``processes``."""
+        from tankcar_cosim.testing import DOMAIN_LOCK_VARIABLE, reservation_fd  # imports us
+
         name = name or f"process{len(self.processes)}"
         if name in self.processes:
             raise ValueError(f"process name '{name}' is already in use")
+        child_env = dict(os.environ if env is None else env)
+        domain_id = child_env.get("ROS_DOMAIN_ID")
+        lock_fd = reservation_fd(domain_id)
+        if lock_fd is not None:
+            child_env[DOMAIN_LOCK_VARIABLE] = f"{domain_id}:{lock_fd}"
+        else:
+            child_env.pop(DOMAIN_LOCK_VARIABLE, None)
         proc = subprocess.Popen(
             [str(part) for part in command],
-            env=dict(env) if env is not None else None,
+            env=child_env,
             stdout=stdout,
             stderr=stderr,
             cwd=cwd,
             start_new_session=True,
+            pass_fds=() if lock_fd is None else (lock_fd,),
         )
         self.processes[name] = proc
         return proc

@@ -8,6 +8,16 @@ lock is held until :func:`release_domain_id` or the end of the process (the kern
 it when the process dies, so a crashed test run never leaks ids). The search starts at an
 offset derived from the pid, so concurrent processes rarely even try the same id.
 
+A reservation also covers the processes of its run: every child started through
+:class:`tankcar_cosim.processes.ProcessGroupSet` with that ROS_DOMAIN_ID inherits the
+lock's file descriptor (and passes it on to the children it starts the same way; the
+variable ``TANKCAR_DOMAIN_LOCK=<id>:<fd>`` tells it which), so the id stays reserved until
+the last of them has exited, even when its owner died without ending them (``timeout``
+sends pytest SIGTERM and no teardown runs; a SIGKILLed ``tankcar run``). Such orphans keep
+announcing READY in their domain, and a later run given the same id takes them in
+(measured with an orphaned ``mass``: "spring failed at step 26: input
+/tankcar/example/mass_state: expected index 28, received 0").
+
 Enable the ``ros_domain`` fixture with ``pytest_plugins = ["tankcar_cosim.pytest_plugin"]``
 in a conftest.py.
 """
@@ -25,9 +35,12 @@ from tankcar_cosim.processes import ProcessGroupSet
 __all__ = [
     "DOMAIN_ID_MIN",
     "DOMAIN_ID_MAX",
+    "DOMAIN_LOCK_VARIABLE",
     "DomainIdsExhaustedError",
     "ProcessGroupSet",
+    "domain_lock_path",
     "release_domain_id",
+    "reservation_fd",
     "ros_environment",
     "running_processes",
     "unique_domain_id",
@@ -35,6 +48,8 @@ __all__ = [
 
 DOMAIN_ID_MIN = 1
 DOMAIN_ID_MAX = 100
+#: ``<domain id>:<fd>``: the reservation's lock descriptor a child inherited
+DOMAIN_LOCK_VARIABLE = "TANKCAR_DOMAIN_LOCK"
 
 _held_locks: dict[int, int] = {}  # domain id -> open file descriptor holding its lock
 _counter = itertools.count()
@@ -50,6 +65,11 @@ def _lock_dir() -> Path:
     return path
 
 
+def domain_lock_path(domain_id: int) -> Path:
+    """The file whose exclusive ``flock`` reserves ``domain_id``."""
+    return _lock_dir() / f"{int(domain_id)}.lock"
+
+
 def unique_domain_id() -> int:
     """Reserve and return a ROS domain id (1..100) distinct from every other reservation.
 
@@ -61,7 +81,7 @@ def unique_domain_id() -> int:
         domain_id = DOMAIN_ID_MIN + (start + offset) % span
         if domain_id in _held_locks:
             continue
-        fd = os.open(_lock_dir() / f"{domain_id}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+        fd = os.open(domain_lock_path(domain_id), os.O_RDWR | os.O_CREAT, 0o600)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -75,11 +95,39 @@ def unique_domain_id() -> int:
 
 
 def release_domain_id(domain_id: int) -> None:
-    """Give a reserved domain id back (no-op if this process does not hold it)."""
+    """Give a reserved domain id back (no-op if this process does not hold it).
+
+    Closes this process's descriptor of the lock; the id is free once no child that
+    inherited it is alive (an explicit unlock would free it for them too).
+    """
     fd = _held_locks.pop(domain_id, None)
     if fd is not None:
-        fcntl.flock(fd, fcntl.LOCK_UN)
         os.close(fd)
+
+
+def reservation_fd(domain_id: int | str | None, environ=None) -> int | None:
+    """The open descriptor holding the reservation of ``domain_id`` in this process.
+
+    Its own (:func:`unique_domain_id`), else one inherited from the process that reserved
+    it (``TANKCAR_DOMAIN_LOCK`` in ``environ``, default ``os.environ``; the descriptor is
+    checked to be that lock file). None when the id is not reserved here.
+    """
+    try:
+        domain_id = int(domain_id)
+    except (TypeError, ValueError):
+        return None
+    if domain_id in _held_locks:
+        return _held_locks[domain_id]
+    inherited = (os.environ if environ is None else environ).get(DOMAIN_LOCK_VARIABLE, "")
+    held_id, _, fd_text = inherited.partition(":")
+    if held_id != str(domain_id) or not fd_text.isdigit():
+        return None
+    fd = int(fd_text)
+    try:
+        mine, lock = os.fstat(fd), os.stat(domain_lock_path(domain_id))
+    except OSError:
+        return None
+    return fd if (mine.st_dev, mine.st_ino) == (lock.st_dev, lock.st_ino) else None
 
 
 def ros_environment(domain_id: int, base: dict[str, str] | None = None) -> dict[str, str]:

@@ -575,3 +575,83 @@ def test_recorder_survives_a_ready_that_subscribes_while_it_takes_queues(ros_dom
         if announcer is not None:
             announcer.destroy_node()
         rclpy.shutdown()
+
+
+ORPHAN_PARENT_SCRIPT = """
+import sys, time
+from tankcar_cosim.processes import ProcessGroupSet
+group = ProcessGroupSet()  # never left: this process is SIGKILLed, its child orphaned
+child = group.start([sys.executable, "-c", "import time; time.sleep(60)"], name="orphan")
+print(child.pid, flush=True)
+time.sleep(60)
+"""
+
+
+def _reserved_elsewhere(domain_id: int) -> bool:
+    """Whether some process holds the reservation lock of ``domain_id``."""
+    import fcntl
+
+    from tankcar_cosim.testing import domain_lock_path
+
+    fd = os.open(domain_lock_path(domain_id), os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)  # closing also drops a lock taken here
+    return False
+
+
+def test_a_domain_stays_reserved_while_an_orphan_of_its_run_lives(tmp_path):
+    """Orphans of a killed run (its owner SIGKILLed, or pytest ended by `timeout`'s SIGTERM
+    with no teardown) keep announcing READY in their domain, and a later run given that
+    domain takes them in (measured with an orphaned mass: "spring failed at step 26: input
+    /tankcar/example/mass_state: expected index 28, received 0"). The reservation's lock
+    goes to every child started through ProcessGroupSet and on to their children, so the
+    domain stays reserved until the last orphan exits. Here: this process reserves, starts
+    a parent that starts a child, releases; the parent is SIGKILLed (the child orphaned)."""
+    from tankcar_cosim.testing import release_domain_id, unique_domain_id
+
+    domain = unique_domain_id()
+    orphan_pid = None
+    try:
+        with running_processes(terminate_timeout_s=2) as procs:
+            parent = procs.start(
+                [sys.executable, "-c", ORPHAN_PARENT_SCRIPT],
+                env=ros_environment(domain),
+                stdout=subprocess.PIPE,
+                name="parent",
+            )
+            orphan_pid = int(parent.stdout.readline())
+            release_domain_id(domain)
+            assert _reserved_elsewhere(domain)  # parent and child hold it
+            os.kill(parent.pid, signal.SIGKILL)
+            parent.wait(timeout=10)
+        assert processes_alive([orphan_pid])  # orphaned: its own session, not ended
+        assert _reserved_elsewhere(domain)  # ... and still holding the domain
+        os.kill(orphan_pid, signal.SIGKILL)
+        deadline = time.monotonic() + 10
+        while processes_alive([orphan_pid]) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert not _reserved_elsewhere(domain)  # the last holder gone: free again
+    finally:
+        release_domain_id(domain)
+        if orphan_pid is not None and processes_alive([orphan_pid]):
+            os.kill(orphan_pid, signal.SIGKILL)
+
+
+def processes_alive(pids: list[int]) -> bool:
+    """Whether any of ``pids`` runs (a zombie does not count: its init reaps it)."""
+    for pid in pids:
+        try:
+            state = next(
+                line
+                for line in Path(f"/proc/{pid}/status").read_text().splitlines()
+                if line.startswith("State")
+            )
+        except (OSError, StopIteration):
+            continue
+        if "Z" not in state.split()[1]:
+            return True
+    return False
