@@ -84,6 +84,13 @@ ACK_EVERY_STEPS = 10
 #: the fixed indices makes two runs' bags differ in their recorder StepDones.
 ACK_IDLE_S = 2.0
 TICK_S = 0.2
+#: the spin loop's pause after a pass that took messages: PAUSE_STEPS macro steps at the
+#: run's current pace, within [PAUSE_MIN_S, PAUSE_MAX_S]. The coordinator stalls when
+#: the recorder is more than its window (20) behind; after a pass the recorder's last
+#: acknowledgement is at most ack_every_steps - 1 (9) behind, so 4 steps leave a margin.
+PAUSE_STEPS = 4
+PAUSE_MIN_S = 0.0005
+PAUSE_MAX_S = 0.005
 _STEP_T_NS = struct.Struct("<Qq")  # uint64 step, int64 t_ns at CDR offset 4 (stepped types)
 
 
@@ -130,6 +137,9 @@ class Recorder(Node):
         self.last_step: int | None = None  # from RunInfo (end time) or a STATUS_END answer
         self.initialize_acked = False
         self.served: list[tuple] = []  # (subscription, callback): what the spin loop serves
+        self.step_wall_s = 0.0  # wall time per macro step, measured (batch_pause)
+        self._pace_step = -1
+        self._pace_at = time.monotonic()
         self.participants: set[str] = set()  # every participant that announced READY
         self.last_done: dict[str, int] = {}  # participant -> last STEP it answered
         self.end_step = 0
@@ -344,6 +354,21 @@ class Recorder(Node):
             self.acked = self.last_step
             self._send_done(self.acked, StepCommand.PHASE_STEP, StepDone.STATUS_OK)
 
+    def batch_pause(self, now: float | None = None) -> float:
+        """Seconds the spin loop sleeps after a pass that took messages: PAUSE_STEPS steps
+        at the pace measured since the last pass that saw a new command, clamped to
+        [PAUSE_MIN_S, PAUSE_MAX_S] (PAUSE_MIN_S until a pace is known)."""
+        now = time.monotonic() if now is None else now
+        advanced = self.last_command_step - self._pace_step
+        if advanced > 0:
+            if self._pace_step >= 0:
+                self.step_wall_s = (now - self._pace_at) / advanced
+            self._pace_step = self.last_command_step
+            self._pace_at = now
+        if self.step_wall_s <= 0:
+            return PAUSE_MIN_S
+        return min(PAUSE_MAX_S, max(PAUSE_MIN_S, PAUSE_STEPS * self.step_wall_s))
+
     def _acknowledge_when_idle(self) -> None:
         """Acknowledge the highest complete step when it is the last commanded one and
         ACK_IDLE_S passed without a message: the coordinator may be waiting for it (a
@@ -431,6 +456,7 @@ def main(argv: list[str] | None = None) -> int:
                 tick=node._on_timer,
                 tick_period_s=TICK_S,
                 profile_name=node.get_name(),
+                pause=node.batch_pause,
             )
         else:
             spin(node, node.drained, flag, executor_kind=node.executor_kind)

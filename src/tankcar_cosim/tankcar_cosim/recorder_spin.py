@@ -10,11 +10,13 @@ creates subscriptions while it runs (the outputs announced in the participants' 
 :func:`spin_subscriptions` therefore waits on an rcl wait set holding exactly the
 subscriptions ``subscriptions()`` returns at each pass (so one created by a callback is
 waited on from the next pass on, and its reader's history, transient local, is taken
-then), takes every ready subscription's queue empty, and then sleeps ``batch_s`` so that
-the next wake-up finds the messages of a whole macro step (~10 on several topics) instead
-of one. Nothing is lost at the end: rcl wait sets are level-triggered (a subscription with
-a sample in its queue is ready at every wait) and the caller takes every queue empty once
-more after the loop.
+then), takes every ready subscription's queue empty, and then sleeps (``pause()``
+seconds, default ``batch_s``) so that the next wake-up finds the messages of one or a few
+macro steps (~10 messages each, on several topics) instead of one message: each wake-up
+from the wait costs far more than taking a message (recorder CPU per step against the
+pause: docs/cosim.md, "Recorder and bags"). Nothing is lost at the end: rcl wait sets are
+level-triggered (a subscription with a sample in its queue is ready at every wait) and
+the caller takes every queue empty once more after the loop.
 
 Private API (no public rclpy equivalent in Jazzy): ``_rclpy.WaitSet`` (its constructor,
 ``clear_entities``, ``add_subscription``, ``wait``, ``get_ready_entities``) and
@@ -34,8 +36,9 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
 from tankcar_cosim.ros_runtime import PROFILE
 
-#: pause after a pass that took messages [s]: the next pass takes a step's worth at once;
-#: the recorder is off the critical path (acknowledgement window), so this adds no step time
+#: pause after a pass that took messages [s] when the caller gives no ``pause``: the next
+#: pass takes a step's worth at once; the recorder is off the critical path
+#: (acknowledgement window), so this adds no step time
 BATCH_S = 0.0005
 
 
@@ -64,14 +67,16 @@ def spin_subscriptions(
     period_s: float = 0.05,
     batch_s: float = BATCH_S,
     profile_name: str = "recorder",
+    pause: Callable[[], float] | None = None,
 ) -> int:
     """Wait for and take messages until ``finished()`` or ``stop_requested()``.
 
     ``subscriptions()``: the (subscription, callback) pairs to serve, asked again at every
     pass (cheap: a list the node keeps). ``tick()`` runs every ``tick_period_s`` (the
     recorder's READY announcements and discovery). A pass waits at most ``period_s``, so
-    ``finished`` and a signal flag are checked at least that often. Returns the number
-    of messages taken.
+    ``finished`` and a signal flag are checked at least that often. After a pass that
+    took messages the loop sleeps ``pause()`` seconds (``batch_s`` without ``pause``).
+    Returns the number of messages taken.
     """
     if period_s <= 0 or tick_period_s <= 0 or batch_s < 0:
         raise ValueError(
@@ -111,8 +116,9 @@ def spin_subscriptions(
                     tick()
                 if taken:
                     taken_total += taken
-                    if batch_s:
-                        time.sleep(batch_s)
+                    seconds = batch_s if pause is None else pause()
+                    if seconds > 0:
+                        time.sleep(seconds)
     finally:
         PROFILE.stop(profile_name)
     return taken_total

@@ -203,6 +203,26 @@ def test_idle_recorder_acknowledges_its_highest_complete_step(recorder_node):
     assert _steps(node.sent, StepCommand.PHASE_STEP) == [6]
 
 
+def test_batch_pause_follows_the_pace_of_the_run(recorder_node):
+    """The loop's pause after a pass: PAUSE_MIN_S before any pace is known; PAUSE_STEPS
+    steps at the measured pace (1 ms per step: 10 commands in 10 ms -> 4 ms); never above
+    PAUSE_MAX_S (slow run) nor below PAUSE_MIN_S (fast run); a pass without a new command
+    keeps the last pace."""
+    from tankcar_cosim import recorder as r
+
+    node = recorder_node
+    assert node.batch_pause(now=100.0) == r.PAUSE_MIN_S  # no command yet
+    node.last_command_step = 0
+    assert node.batch_pause(now=100.0) == r.PAUSE_MIN_S  # first command: no pace yet
+    node.last_command_step = 10
+    assert node.batch_pause(now=100.010) == pytest.approx(r.PAUSE_STEPS * 0.001)
+    assert node.batch_pause(now=100.5) == pytest.approx(r.PAUSE_STEPS * 0.001)  # no new step
+    node.last_command_step = 11
+    assert node.batch_pause(now=101.0) == r.PAUSE_MAX_S  # 0.5 s per step
+    node.last_command_step = 1011
+    assert node.batch_pause(now=101.001) == r.PAUSE_MIN_S  # 1 us per step
+
+
 @pytest.mark.parametrize("value", [0, -3, "ten", 2.5])
 def test_bad_ack_every_steps_is_refused_naming_the_parameter(ros_domain, tmp_path, value):
     import rclpy
