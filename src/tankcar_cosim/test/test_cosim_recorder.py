@@ -355,6 +355,23 @@ def test_wait_set_loop_loses_nothing_in_a_burst_nor_at_the_end(ros_domain):
     assert received["/tankcar/test/late"] == list(range(2 * late_count))
 
 
+def test_unknown_recorder_executor_is_refused_naming_the_variable(
+    ros_domain, tmp_path, monkeypatch
+):
+    import rclpy
+
+    from tankcar_cosim import recorder as recorder_module
+    from tankcar_cosim.participant import ConfigurationError
+
+    monkeypatch.setattr(recorder_module, "RECORDER_EXECUTOR", "multi")
+    rclpy.init(args=["--ros-args", "-p", f"output:={tmp_path / 'b'}"])
+    try:
+        with pytest.raises(ConfigurationError, match="TANKCAR_RECORDER_EXECUTOR"):
+            recorder_module.Recorder()
+    finally:
+        rclpy.shutdown()
+
+
 def test_spin_subscriptions_refuses_bad_periods():
     from tankcar_cosim.recorder_spin import spin_subscriptions
 
@@ -473,21 +490,23 @@ def _scripted_run(env, tmp_path, ros_processes, steps: int, abort_at: int | None
     return out, answers, status
 
 
+@pytest.mark.parametrize("executor", ["waitset", "single"])
 def test_recorder_process_records_a_burst_exactly_once_and_closes_at_end(
-    ros_domain, ros_processes, tmp_path
+    ros_domain, ros_processes, tmp_path, executor
 ):
     """400 steps sent without waiting (20 x the coordinator's window): the bag holds
     exactly one message per index on every topic, the recorder acknowledged steps 9, 19,
     ..., 399 (ack_every_steps 10, the last from RunInfo) and nothing else, closed the bag
-    (metadata.yaml agrees) and exited 0."""
+    (metadata.yaml agrees) and exited 0; with its wait-set loop and with the
+    SingleThreadedExecutor fallback (TANKCAR_RECORDER_EXECUTOR=single)."""
     from tankcar_cosim.bag.reader import BagReader
     from tankcar_cosim.testing import ros_environment
     from tankcar_msgs.msg import StepCommand, StepDone
 
     steps = 400
-    out, answers, status = _scripted_run(
-        ros_environment(ros_domain), tmp_path, ros_processes, steps, None
-    )
+    env = ros_environment(ros_domain)
+    env["TANKCAR_RECORDER_EXECUTOR"] = executor
+    out, answers, status = _scripted_run(env, tmp_path, ros_processes, steps, None)
     assert status == 0
     acked = [a.step for a in answers if a.phase == StepCommand.PHASE_STEP]
     assert acked == list(range(9, steps, 10))
