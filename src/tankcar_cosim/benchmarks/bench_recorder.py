@@ -122,6 +122,26 @@ def bench_writer(old: Path, new: Path, steps: int, repeat: int) -> None:
     )
 
 
+def _run_with_retry(args, env, name: str, attempts: int = 3) -> dict:
+    """One lockstep run with the recorder; a failed run (e.g. the baseline recorder's
+    'dictionary changed size during iteration' at start, fixed in 535fe49) is reported
+    and run again."""
+    for attempt in range(1, attempts + 1):
+        with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp:
+            try:
+                return measure_lockstep_step(
+                    participants=args.participants,
+                    steps=args.steps,
+                    env=env,
+                    recorder=True,
+                    out=os.path.join(tmp, "bag"),
+                    cpu=True,
+                )
+            except RuntimeError as error:
+                print(f"  {name}: run failed ({error}), attempt {attempt} of {attempts}")
+    raise RuntimeError(f"{name}: {attempts} runs failed")
+
+
 def bench_lockstep(overlays: dict[str, tuple[Path, dict]], args) -> None:
     figures: dict[str, list[tuple[float, float, float]]] = {name: [] for name in overlays}
     domain = unique_domain_id()
@@ -131,16 +151,8 @@ def bench_lockstep(overlays: dict[str, tuple[Path, dict]], args) -> None:
                 env = ros_environment(domain)
                 env["PYTHONPATH"] = f"{overlay}{os.pathsep}{env.get('PYTHONPATH', '')}"
                 env.update(extra_env)
-                with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp:
-                    load = os.getloadavg()[0]
-                    result = measure_lockstep_step(
-                        participants=args.participants,
-                        steps=args.steps,
-                        env=env,
-                        recorder=True,
-                        out=os.path.join(tmp, "bag"),
-                        cpu=True,
-                    )
+                load = os.getloadavg()[0]
+                result = _run_with_retry(args, env, name)
                 recorder_us = result["cpu_per_node_us"]["recorder"][0]
                 figures[name].append((recorder_us, result["cpu_us"], result["step_us"]))
                 print(
