@@ -18,7 +18,9 @@ Protocol (SPEC 4.3, docs/cosim.md "Protocol"):
    bag is closed, and exit (0 END, 1 aborted by a failure, 130/143 by a signal).
 
 Progress lines ``progress step=<k> t_ns=<t> wall_s=<s>`` go to stdout (the runner shows
-them); the final line is ``result END|ABORT <reason>``.
+them); the final line is ``result END|ABORT <reason>``. When stdout breaks (its reader,
+``tankcar run``, was killed) the run is aborted: nobody else would end it, and the other
+nodes would wait for commands for ever.
 """
 
 from __future__ import annotations
@@ -74,6 +76,22 @@ from tankcar_msgs.msg import RunInfo, StepCommand, StepDone
 PROGRESS_PERIOD_S = 0.5
 
 WAIT_READY, INITIALIZING, STEPPING, FINISHING, CLOSING, DONE = range(6)
+
+
+def say(text: str) -> bool:
+    """Print a line to stdout; False when nobody reads it any more (broken pipe).
+
+    After a broken pipe stdout goes to /dev/null (file descriptor level, so that what is
+    still buffered, and Python's flush at exit, do not fail again).
+    """
+    try:
+        print(text, flush=True)
+        return True
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return False
 
 
 def _parameter(node: Node, name: str, default: Any, kind: type, description: str) -> Any:
@@ -363,11 +381,12 @@ class Coordinator(Node):
                     return
             if now - self.last_progress > PROGRESS_PERIOD_S:
                 self.last_progress = now
-                print(
+                progress = (
                     f"progress step={self.k} t_ns={self.k * self.dt_ns} "
-                    f"wall_s={now - self.run_started_wall:.3f}",
-                    flush=True,
+                    f"wall_s={now - self.run_started_wall:.3f}"
                 )
+                if not say(progress):
+                    self._abort(f"stdout closed at step {self.k}: its reader (tankcar run) is gone")
         elif self.state == CLOSING:
             if self.recorder_closed or now - self.phase_started > self.close_timeout_s:
                 if not self.recorder_closed:
@@ -397,15 +416,12 @@ def main(argv: list[str] | None = None) -> int:
             node.signal_abort(flag.name)
             flag.signum = None  # a second signal ends the wait for the recorder
             spin(node, lambda: node.state == DONE, flag)
-            print(f"result ABORT {node.result[1]}", flush=True)
+            say(f"result ABORT {node.result[1]}")
             print(f"coordinator: {node.result[1]}", file=sys.stderr, flush=True)
             return code
         code, reason = node.result
         kind = "END" if node.final_phase == CommandRecord.PHASE_END else "ABORT"
-        print(
-            f"result {kind} steps={node.k} stepping_wall_s={node.stepping_wall_s:.6f} {reason}",
-            flush=True,
-        )
+        say(f"result {kind} steps={node.k} stepping_wall_s={node.stepping_wall_s:.6f} {reason}")
         if code != EXIT_OK:
             print(f"coordinator: run aborted: {reason}", file=sys.stderr, flush=True)
         return code

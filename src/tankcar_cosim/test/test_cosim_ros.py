@@ -655,3 +655,58 @@ def processes_alive(pids: list[int]) -> bool:
         if "Z" not in state.split()[1]:
             return True
     return False
+
+
+def children_of(pid: int) -> list[int]:
+    """Pids of the live processes whose parent is ``pid``."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(entry.name))
+    return found
+
+
+def test_killed_runner_ends_its_run(ros_domain, tmp_path):
+    """SIGKILL of `tankcar run` itself (it cannot end its children then): the coordinator
+    finds its stdout broken at its next progress line (0.5 s) and aborts the run, so every
+    node exits and the bag is closed. Before, the coordinator died of BrokenPipeError and
+    the recorder and the participants waited for commands for ever (measured: all three
+    still there 20 s later, the bag open)."""
+    out = tmp_path / "runner_killed"
+    command = [sys.executable, "-m", "tankcar_cosim.run_cli", str(OSCILLATOR), "--out", str(out)]
+    command += ["--set", "run.end_time_s=600"]
+    nodes: list[int] = []
+    try:
+        with running_processes() as procs:
+            runner = procs.start(
+                command, env=ros_environment(ros_domain), stderr=subprocess.PIPE, name="runner"
+            )
+            seen = []
+            for raw in runner.stderr:
+                seen.append(raw.decode(errors="replace"))
+                if b"real-time factor" in raw:
+                    break
+            else:
+                pytest.fail(f"`tankcar run` ended before its first progress line:\n{seen}")
+            nodes = children_of(runner.pid)
+            assert len(nodes) == 4  # coordinator, recorder, mass, spring
+            os.kill(runner.pid, signal.SIGKILL)
+            runner.wait(timeout=10)
+        deadline = time.monotonic() + 15
+        while processes_alive(nodes) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not processes_alive(nodes), log_tails(out / "logs")
+    finally:
+        for pid in nodes:
+            if processes_alive([pid]):
+                os.kill(pid, signal.SIGKILL)
+    reader = BagReader(out)
+    assert not reader.truncated
+    last = reader.records("/tankcar/step")[-1]
+    assert last.phase == last.PHASE_ABORT and "stdout closed" in last.reason
