@@ -23,7 +23,7 @@ from tankcar_cosim.messages import TankMotion, payload_fields
 
 from . import track_kernel
 from .bodies import DOF_PER_BODY
-from .kinematics import angle_rates, rotation_matrices
+from .kinematics import angle_rates, cross3, rotation_matrices
 from .params import VehicleParameterError, VehicleParameters, config_path
 from .speed_guide import SpeedGuide
 from .system import Kinematics
@@ -321,7 +321,7 @@ class TankCarOnTrack:
         integ = self.vehicle.integrator
         kin = self._kinematics()
         ub = integ.u.reshape(-1, DOF_PER_BODY)
-        ub[:, :3] += np.cross(omega_change, kin.position)
+        ub[:, :3] += cross3(omega_change, kin.position)
         ub[:, 3:] += np.einsum("nji,j->ni", kin.rotation, omega_change)
 
     def outputs(self) -> dict:
@@ -378,9 +378,9 @@ class TankCarOnTrack:
         r, v = rel["position"], rot @ rel["velocity_tank"]
         a_transport = (
             st["origin_acceleration"]
-            + np.cross(omega_dot, r)
-            + np.cross(omega, np.cross(omega, r))
-            + 2.0 * np.cross(omega, v)
+            + cross3(omega_dot, r)
+            + cross3(omega, cross3(omega, r))
+            + 2.0 * cross3(omega, v)
         )
         acceleration = rel["acceleration_tank"] + rot.T @ a_transport
         omega_b = rot.T @ omega
@@ -388,7 +388,7 @@ class TankCarOnTrack:
         angular_acceleration = (
             rel["angular_acceleration_body"]
             + rot.T @ omega_dot
-            - np.cross(rel["angular_velocity_body"], omega_b)
+            - cross3(rel["angular_velocity_body"], omega_b)
         )
         phi_c = st["cant_angle"][4]
         absolute = local_rotations(np.array([phi_c]), np.zeros(1))[0] @ rot
@@ -518,7 +518,7 @@ class TankCarOnTrack:
         origin_rate[:, 1] = st["body_offset_rate"]
         velocity = np.empty_like(position)
         velocity[:, :3] = np.einsum(
-            "nji,nj->ni", rot_local, kin.velocity - origin_rate - np.cross(w_local, arm)
+            "nji,nj->ni", rot_local, kin.velocity - origin_rate - cross3(w_local, arm)
         )
         velocity[:, 3:] = angle_rates(kin.angles, kin.omega_body) - w_local
         ws = self.wheelset_index

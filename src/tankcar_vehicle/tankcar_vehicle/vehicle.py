@@ -21,7 +21,7 @@ from .bodies import DOF_PER_BODY, RigidPart, combine_rigid_parts
 from .elements import kernel
 from .equilibrium import static_equilibrium
 from .integrator import SemiImplicitEuler
-from .kinematics import angle_rates
+from .kinematics import angle_rates, cross3
 from .model import build_tank_car
 from .params import VehicleParameterError, VehicleParameters
 from .system import Kinematics
@@ -154,11 +154,9 @@ class TankCarVehicle:
         rotation = kin.rotation[i]
         omega_world = kin.omega_world[i]
         alpha_world = rotation @ acc[3:]
-        a_world = (
-            acc[:3] + np.cross(alpha_world, arm) + np.cross(omega_world, np.cross(omega_world, arm))
-        )
+        a_world = acc[:3] + cross3(alpha_world, arm) + cross3(omega_world, cross3(omega_world, arm))
         position_world = kin.position[i] + arm
-        velocity_world = kin.velocity[i] + np.cross(omega_world, arm)
+        velocity_world = kin.velocity[i] + cross3(omega_world, arm)
         return dict(
             position=position_world,
             velocity_tank=rotation.T @ velocity_world,
@@ -184,7 +182,7 @@ class TankCarVehicle:
         rotation, i, arm = self._car_body_rotation()
         force = rotation @ force_tank
         self.system.external_wrench[i, :3] = force
-        self.system.external_wrench[i, 3:] = rotation @ moment_tank + np.cross(arm, force)
+        self.system.external_wrench[i, 3:] = rotation @ moment_tank + cross3(arm, force)
 
     def outputs(self) -> dict:
         integ = self.integrator
