@@ -83,24 +83,27 @@ def _put_string(parts: list, offset: int, text: str) -> int:
     return offset + 5 + len(data)
 
 
+def _layout(elements: tuple[str, ...], start: int) -> tuple[struct.Struct, int]:
+    """The struct of consecutive scalars starting at body offset ``start`` (mod 8), and its
+    size: each element aligned to its own size, gaps as pad bytes."""
+    fmt, offset = "<", start
+    for element in elements:
+        code, size = _SCALARS[element]
+        gap = -offset & (size - 1)
+        fmt += f"{gap}x{code}" if gap else code
+        offset += gap + size
+    return struct.Struct(fmt), offset - start
+
+
 def _scalar_group(names: tuple[str, ...], elements: tuple[str, ...]) -> Callable:
     """Consecutive scalar fields: one struct per starting offset (mod 8), built lazily."""
     layouts: dict[int, tuple[struct.Struct, int]] = {}
-
-    def layout(start: int) -> tuple[struct.Struct, int]:
-        fmt, offset = "<", start
-        for element in elements:
-            code, size = _SCALARS[element]
-            gap = -offset & (size - 1)
-            fmt += f"{gap}x{code}" if gap else code
-            offset += gap + size
-        return struct.Struct(fmt), offset - start
 
     def put(record: Any, parts: list, offset: int) -> int:
         key = offset & 7
         entry = layouts.get(key)
         if entry is None:
-            entry = layouts[key] = layout(key)
+            entry = layouts[key] = _layout(elements, key)
         packer, size = entry
         parts.append(packer.pack(*[getattr(record, name) for name in names]))
         return offset + size
@@ -203,16 +206,6 @@ class RecordEncoder:
 @functools.cache
 def record_encoder(type_name: str) -> RecordEncoder:
     return RecordEncoder(record_class(type_name).ROS_TYPE)
-
-
-def _layout(elements: tuple[str, ...], start: int) -> tuple[struct.Struct, int]:
-    fmt, offset = "<", start
-    for element in elements:
-        code, size = _SCALARS[element]
-        gap = -offset & (size - 1)
-        fmt += f"{gap}x{code}" if gap else code
-        offset += gap + size
-    return struct.Struct(fmt), offset - start
 
 
 class RecordDecoder:
