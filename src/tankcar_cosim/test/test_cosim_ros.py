@@ -376,6 +376,59 @@ def test_player_replays_every_message_of_a_topic(ros_domain, oscillator_bags):
     assert [m.step for m in received] == list(range(201))
 
 
+def test_player_paces_by_the_rate_factor_and_replays_clock(ros_domain, oscillator_bags):
+    """`player` with rate 0.5: the 0.4 s of recorded time take 0.8 s; no message is
+    published before its time (start + log time / rate), so none arrives early by more
+    than the first one's delivery time; /clock replays the recorded times. A player that
+    ignores the rate plays the 201 messages in a few ms and fails the span check."""
+    import rclpy
+    from rosgraph_msgs.msg import Clock as ClockMessage
+
+    from tankcar_cosim.launch import executable_path
+    from tankcar_cosim.qos import CLOCK_QOS, LOOP_QOS
+    from tankcar_msgs.msg import Signal as SignalMessage
+
+    rate = 0.5
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("player_rate_test", context=context)
+    received, clocks = [], []
+    node.create_subscription(
+        SignalMessage, MASS_STATE, lambda m: received.append((time.monotonic(), m)), LOOP_QOS
+    )
+    node.create_subscription(ClockMessage, "/clock", clocks.append, CLOCK_QOS)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    bag = oscillator_bags["ros_a"]
+    command = [executable_path("tankcar_cosim", "player"), "--ros-args", "-p", f"bag:={bag}"]
+    command += ["-p", f"rate:={rate}", "-p", f"topics:=[{MASS_STATE}]"]
+    command += ["-p", "wait_subscribers:=1"]
+    try:
+        with running_processes() as procs:
+            player = procs.start(command, env=ros_environment(ros_domain), name="player")
+            deadline = time.monotonic() + 30
+            while len(received) < 201 and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
+            assert player.wait(timeout=10) == 0
+            for _ in range(20):  # the last /clock samples
+                executor.spin_once(timeout_sec=0.01)
+    finally:
+        executor.shutdown(timeout_sec=0)
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    assert [m.step for _, m in received] == list(range(201))
+    first_wall, first = received[0]
+    for arrived, message in received:
+        due = (message.t_ns - first.t_ns) * 1e-9 / rate
+        assert arrived - first_wall >= due - 0.1, (message.step, arrived - first_wall, due)
+    span = received[-1][0] - first_wall
+    assert 0.8 - 0.1 <= span <= 0.8 + 5.0
+    recorded = [c.t_ns for c in BagReader(bag).records("/clock")]
+    replayed = [c.clock.sec * 1_000_000_000 + c.clock.nanosec for c in clocks]
+    assert len(replayed) >= len(recorded) - 2  # volatile /clock: the first may precede matching
+    assert replayed == recorded[len(recorded) - len(replayed) :]
+
+
 def test_tankcar_run_names_a_node_that_fails_to_start(ros_domain, tmp_path, capsys):
     """A participant refusing its parameters: `tankcar run` names it at once, exit 1."""
     out = tmp_path / "bad_mass"
