@@ -11,6 +11,7 @@ Exit codes of every node of the runtime (docs/cosim.md, "Exit codes"):
 
 from __future__ import annotations
 
+import faulthandler
 import gc
 import os
 import signal
@@ -101,6 +102,9 @@ def init_ros(argv: list[str] | None, usage: str | None = None) -> tuple[SignalFl
     args = list(sys.argv if argv is None else argv)
     exit_if_help(args, usage)
     flag = SignalFlag()
+    # debugging aid at no cost: SIGUSR1 prints every thread's Python stack to stderr (the
+    # node's log), e.g. of a node that does not exit when it should (tests send it)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     configure_middleware()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     return flag, rclpy.utilities.remove_ros_args(args)

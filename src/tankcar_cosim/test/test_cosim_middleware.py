@@ -55,3 +55,32 @@ def test_every_node_sets_the_mode_before_rclpy_starts(ros_domain):
     assert _probe(environ) == "SYNCHRONOUS"
     environ[PUBLICATION_MODE_VARIABLE] = "ASYNCHRONOUS"
     assert _probe(environ) == "ASYNCHRONOUS"
+
+
+def test_sigusr1_prints_the_python_stacks_and_the_node_runs_on(ros_domain, tmp_path):
+    """The debugging aid init_ros installs (faulthandler on SIGUSR1): a waiting participant
+    node prints where its threads are (the spin loop) to stderr and keeps running; SIGINT
+    then ends it as usual (130)."""
+    import signal
+    import time
+
+    from tankcar_cosim.launch import executable_path
+    from tankcar_cosim.testing import ros_environment
+
+    command = [executable_path("tankcar_cosim", "participant_node"), "--ros-args"]
+    command += ["-p", "participant_class:=tankcar_cosim.roundtrip:NoOpParticipant"]
+    log = tmp_path / "stderr.txt"
+    with open(log, "w") as stderr:
+        node = subprocess.Popen(command, env=ros_environment(ros_domain), stderr=stderr)
+        try:
+            time.sleep(3.0)
+            node.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
+            assert node.poll() is None  # still running
+            node.send_signal(signal.SIGINT)
+            assert node.wait(timeout=20) == 130
+        finally:
+            if node.poll() is None:
+                node.kill()
+    text = log.read_text()
+    assert "Current thread" in text and "in spin" in text, text

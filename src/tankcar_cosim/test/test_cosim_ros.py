@@ -116,6 +116,22 @@ def start_run(procs, scenario, out: Path, tmp: Path, order, delays=None, env=Non
     return started
 
 
+def wait_or_dump(process: subprocess.Popen, timeout_s: float) -> int:
+    """``process.wait``; on a timeout the node prints its threads' Python stacks (SIGUSR1,
+    ros_runtime.init_ros) into its stderr, which the test report shows, before failing.
+
+    (Added after one CI run in which the failing participant of
+    test_bad_output_is_refused_and_the_run_aborted did not exit within 10 s of the
+    coordinator, against 0.6-1.0 s in 48 runs since; the dump is what will tell why.)
+    """
+    try:
+        return process.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        process.send_signal(signal.SIGUSR1)
+        time.sleep(1.0)
+        pytest.fail(f"pid {process.pid} did not exit within {timeout_s} s (stacks in stderr)")
+
+
 @pytest.fixture(scope="module")
 def oscillator_bags(tmp_path_factory):
     """Two ROS runs and one in-process run of the oscillator (0.4 s, 200 steps)."""
@@ -302,7 +318,7 @@ def test_bad_output_is_refused_and_the_run_aborted(ros_domain, tmp_path, fault, 
         output = started["coordinator"].communicate(timeout=60)[0].decode()
         assert started["coordinator"].returncode == 1
         assert "participant mass failed at step 5" in output and text in output
-        assert started["mass"].wait(timeout=10) == 1
+        assert wait_or_dump(started["mass"], timeout_s=10) == 1
         assert started["spring"].wait(timeout=10) == 2
     assert BagReader(tmp_path / fault).records("/tankcar/step")[-1].phase == 3  # ABORT
 
