@@ -18,7 +18,7 @@ answered with STATUS_END); an acknowledgement covers every earlier step (the coo
 keeps the highest). The coordinator keeps the recorder at most ``recorder_window`` (20)
 steps behind, so no history overflows and nothing is dropped; ``ack_every_steps`` must
 not exceed that window, else the recorder acknowledges its highest complete step after
-ACK_IDLE_S without a message once it holds everything commanded (a stall, never a loss).
+ACK_IDLE_S (5 s) without a message once it holds everything commanded (a stall, never a loss).
 The acknowledged steps are a function of the run alone (not of timing, barring that
 stall), so two runs record the same StepDones. On END or ABORT at step k it drains what
 is still in flight (everything of step k - 1, then a quiet moment), closes the bag
@@ -81,8 +81,11 @@ ACK_EVERY_STEPS = 10
 #: complete step is acknowledged whatever ack_every_steps says: the coordinator must be
 #: waiting for it (its window is smaller than ack_every_steps). Long, because a sample
 #: DDS resends can leave the recorder idle for a while in a healthy run, and an ack off
-#: the fixed indices makes two runs' bags differ in their recorder StepDones.
-ACK_IDLE_S = 2.0
+#: the fixed indices makes two runs' bags differ in their recorder StepDones: a lost
+#: datagram is repaired at the writer's next heartbeat (Fast DDS default period 3 s), and
+#: 2 s fired once in a CI rehearsal's 400-step burst test (an ack at step 258). Below the
+#: coordinator's default step timeout (10 s), so a misconfigured window is slow, not fatal.
+ACK_IDLE_S = 5.0
 TICK_S = 0.2
 #: the spin loop's pause after a pass that took messages: PAUSE_STEPS macro steps at the
 #: run's current pace, within [PAUSE_MIN_S, PAUSE_MAX_S]. The coordinator stalls when
