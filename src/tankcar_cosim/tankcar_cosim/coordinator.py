@@ -65,7 +65,7 @@ from tankcar_cosim.ros_runtime import (
     create_draining_subscription,
     fail,
     init_ros,
-    shutdown,
+    node_main,
     spin,
     take_all,
     wall_timer,
@@ -404,30 +404,33 @@ class Coordinator(Node):
 
 def main(argv: list[str] | None = None) -> int:
     flag, _ = init_ros(argv, usage=__doc__)
-    node = None
     try:
-        try:
-            node = Coordinator()
-        except (ConfigurationError, ValueError) as error:
-            return fail(f"configuration error: {error}", "coordinator")
-        spin(node, lambda: node.state == DONE, flag)
-        if flag.signum is not None:
-            code = flag.exit_code
-            node.signal_abort(flag.name)
-            flag.signum = None  # a second signal ends the wait for the recorder
-            spin(node, lambda: node.state == DONE, flag)
-            say(f"result ABORT {node.result[1]}")
-            print(f"coordinator: {node.result[1]}", file=sys.stderr, flush=True)
-            return code
-        code, reason = node.result
-        kind = "END" if node.final_phase == CommandRecord.PHASE_END else "ABORT"
-        say(f"result {kind} steps={node.k} stepping_wall_s={node.stepping_wall_s:.6f} {reason}")
-        if code != EXIT_OK:
-            print(f"coordinator: run aborted: {reason}", file=sys.stderr, flush=True)
-        return code
+        return node_main(lambda holder: _run(flag, holder))
     finally:
-        shutdown(node)
         os.sys.stdout.flush()
+
+
+def _run(flag, holder: list) -> int:
+    try:
+        node = Coordinator()
+    except (ConfigurationError, ValueError) as error:
+        return fail(f"configuration error: {error}", "coordinator")
+    holder.append(node)
+    spin(node, lambda: node.state == DONE, flag)
+    if flag.signum is not None:
+        code = flag.exit_code
+        node.signal_abort(flag.name)
+        flag.signum = None  # a second signal ends the wait for the recorder
+        spin(node, lambda: node.state == DONE, flag)
+        say(f"result ABORT {node.result[1]}")
+        print(f"coordinator: {node.result[1]}", file=sys.stderr, flush=True)
+        return code
+    code, reason = node.result
+    kind = "END" if node.final_phase == CommandRecord.PHASE_END else "ABORT"
+    say(f"result {kind} steps={node.k} stepping_wall_s={node.stepping_wall_s:.6f} {reason}")
+    if code != EXIT_OK:
+        print(f"coordinator: run aborted: {reason}", file=sys.stderr, flush=True)
+    return code
 
 
 def console_main() -> None:

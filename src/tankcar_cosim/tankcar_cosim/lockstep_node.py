@@ -67,7 +67,7 @@ from tankcar_cosim.ros_runtime import (
     create_draining_subscription,
     fail,
     init_ros,
-    shutdown,
+    node_main,
     spin,
     take_all,
     wall_timer,
@@ -445,7 +445,10 @@ def run_participant(
 ) -> int:
     """Run one participant as a lockstep node until END/ABORT/signal; the exit code."""
     flag, _ = init_ros(argv, usage=participant_usage(participant_class))
-    node = None
+    return node_main(lambda holder: _run_node(participant_class, argv, flag, holder))
+
+
+def _run_node(participant_class, argv, flag, holder: list) -> int:
     arguments = sys.argv if argv is None else argv
     remapped = [a.split(":=", 1)[1] for a in arguments if str(a).startswith("__node:=")]
     label = remapped[-1] if remapped else _node_name_from(participant_class)
@@ -454,6 +457,7 @@ def run_participant(
             node = LockstepNode(participant_class, _node_name_from(participant_class))
         except (ConfigurationError, ValueError) as error:
             return fail(f"configuration error: {error}", label)
+        holder.append(node)
         label = node.name
         spin(node, lambda: node.exit_code is not None, flag)
         node.flush_publishers()
@@ -470,8 +474,6 @@ def run_participant(
         return int(node.exit_code)
     except KeyboardInterrupt:  # pragma: no cover - the handlers replace it
         return 130
-    finally:
-        shutdown(node)
 
 
 def participant_node_main(argv: list[str] | None = None) -> int:

@@ -27,7 +27,7 @@ from tankcar_cosim.lockstep_node import declare_dynamic
 from tankcar_cosim.participant import ConfigurationError
 from tankcar_cosim.qos import qos_for
 from tankcar_cosim.ros_conversion import ros_message_class
-from tankcar_cosim.ros_runtime import EXIT_FAILED, EXIT_OK, fail, init_ros, shutdown
+from tankcar_cosim.ros_runtime import EXIT_FAILED, EXIT_OK, fail, init_ros, node_main
 
 CONTROL = ("/tankcar/step", "/tankcar/step_done")
 
@@ -102,15 +102,16 @@ class Player(Node):
 
 def main(argv: list[str] | None = None) -> int:
     flag, _ = init_ros(argv, usage=__doc__)
-    node = None
+    return node_main(lambda holder: _run(flag, holder))
+
+
+def _run(flag, holder: list) -> int:
     try:
-        try:
-            node = Player()
-        except (ConfigurationError, ValueError) as error:
-            return fail(f"configuration error: {error}", "player")
-        return node.play(flag)
-    finally:
-        shutdown(node)
+        node = Player()
+    except (ConfigurationError, ValueError) as error:
+        return fail(f"configuration error: {error}", "player")
+    holder.append(node)
+    return node.play(flag)
 
 
 def console_main() -> None:

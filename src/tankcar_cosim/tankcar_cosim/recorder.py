@@ -58,7 +58,7 @@ from tankcar_cosim.ros_runtime import (
     create_draining_subscription,
     fail,
     init_ros,
-    shutdown,
+    node_main,
     spin,
     take_all,
     wall_timer,
@@ -440,12 +440,17 @@ class Recorder(Node):
 
 def main(argv: list[str] | None = None) -> int:
     flag, _ = init_ros(argv, usage=__doc__)
+    return node_main(lambda holder: _run(flag, holder))
+
+
+def _run(flag, holder: list) -> int:
     node = None
     try:
         try:
             node = Recorder()
         except (ConfigurationError, ValueError) as error:
             return fail(f"configuration error: {error}", RECORDER_NAME)
+        holder.append(node)
         # The recorder creates subscriptions while it runs and must lose nothing at the
         # end, two things the EventsExecutor gets wrong (docs/cosim.md, "EventsExecutor
         # caveats"); its own wait-set loop does both at a fraction of the
@@ -484,8 +489,6 @@ def main(argv: list[str] | None = None) -> int:
                 pass
         print(f"recorder: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
         return EXIT_FAILED
-    finally:
-        shutdown(node)
 
 
 def console_main() -> None:

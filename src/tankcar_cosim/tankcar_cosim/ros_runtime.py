@@ -16,6 +16,7 @@ import gc
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -254,14 +255,65 @@ class StepTrace:
 TRACE = StepTrace()
 
 
-def shutdown(node: Any | None) -> None:
+#: A node's DDS teardown (destroy_node, rclpy.shutdown) after its run is over may take this
+#: long before the process exits anyway (docs/cosim.md, "Bounded exit").
+TEARDOWN_TIMEOUT_S = 5.0
+#: The last resort when the teardown holds the GIL: faulthandler's C watchdog, exit 1.
+TEARDOWN_HARD_TIMEOUT_S = 8.0
+
+
+def _teardown_hung(exit_code: int) -> None:
+    print(
+        f"DDS teardown did not finish within {TEARDOWN_TIMEOUT_S} s; exiting with status "
+        f"{exit_code} (where it hung:)",
+        file=sys.stderr,
+        flush=True,
+    )
+    faulthandler.dump_traceback(all_threads=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(exit_code)
+
+
+def shutdown(node: Any | None, exit_code: int | None = None) -> None:
+    """Destroy ``node`` and shut rclpy down.
+
+    With ``exit_code`` (the run is over, the node's messages flushed), the teardown is
+    bounded: should it not return within TEARDOWN_TIMEOUT_S, the process prints every
+    thread's stack and exits with ``exit_code``; should the hang hold the GIL, the C
+    watchdog of faulthandler ends it after TEARDOWN_HARD_TIMEOUT_S (status 1). Nothing
+    of the run is lost by that: the bag is closed and every StepDone acknowledged first.
+    """
+    timer = None
+    if exit_code is not None:
+        timer = threading.Timer(TEARDOWN_TIMEOUT_S, _teardown_hung, args=(int(exit_code),))
+        timer.daemon = True
+        timer.start()
+        faulthandler.dump_traceback_later(TEARDOWN_HARD_TIMEOUT_S, exit=True)
     try:
         if node is not None:
             TRACE.write(node.get_name())
             node.destroy_node()
     finally:
-        if rclpy.ok():
-            rclpy.shutdown()
+        try:
+            if rclpy.ok():
+                rclpy.shutdown()
+        finally:
+            if timer is not None:
+                timer.cancel()
+                faulthandler.cancel_dump_traceback_later()
+
+
+def node_main(body: Callable[[list], int]) -> int:
+    """Run a node's ``body(holder)`` (it appends its node to ``holder`` once built and
+    returns the exit code), then :func:`shutdown` the node with a bounded teardown."""
+    holder: list[Any] = []
+    code = EXIT_FAILED
+    try:
+        code = body(holder)
+    finally:
+        shutdown(holder[0] if holder else None, exit_code=code)
+    return code
 
 
 def fail(message: str, node_label: str) -> int:

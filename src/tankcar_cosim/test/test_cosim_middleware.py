@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 
 from tankcar_cosim.ros_runtime import (
     PUBLICATION_MODE,
@@ -84,3 +85,42 @@ def test_sigusr1_prints_the_python_stacks_and_the_node_runs_on(ros_domain, tmp_p
                 node.kill()
     text = log.read_text()
     assert "Current thread" in text and "in spin" in text, text
+
+
+HUNG_TEARDOWN = """
+import time
+from tankcar_cosim import ros_runtime
+ros_runtime.TEARDOWN_TIMEOUT_S = 0.5
+ros_runtime.TEARDOWN_HARD_TIMEOUT_S = 30.0
+
+class HangingNode:
+    def get_name(self):
+        return "hanging"
+
+    def destroy_node(self):
+        time.sleep(60)  # a DDS teardown that never returns
+
+ros_runtime.node_main(lambda holder: holder.append(HangingNode()) or 3)
+"""
+
+
+def test_a_hanging_teardown_ends_the_process_with_its_exit_code():
+    """node_main/shutdown(exit_code=...): a teardown that does not return within
+    TEARDOWN_TIMEOUT_S ends the process anyway, with the node's exit code (3 here), after
+    printing where it hung; the run's own work was finished before (docs/cosim.md)."""
+    started = time.monotonic()
+    done = subprocess.run(
+        [sys.executable, "-c", HUNG_TEARDOWN], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 3, done.stderr
+    assert time.monotonic() - started < 20
+    assert "DDS teardown did not finish" in done.stderr and "destroy_node" in done.stderr
+
+
+def test_a_normal_teardown_keeps_the_exit_code_and_cancels_the_watchdogs():
+    # a watchdog left running would end the process during the second (status 3)
+    script = HUNG_TEARDOWN.replace("time.sleep(60)", "pass") + "time.sleep(1.0)\n"
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0 and "teardown" not in done.stderr, done.stderr
