@@ -185,7 +185,7 @@ def _checks(cls: type) -> tuple[tuple, tuple, tuple]:
     return tuple(floats), tuple(arrays), tuple(ints)
 
 
-@functools.cache
+@functools.lru_cache(maxsize=256)  # sequences vary in length: keep the cache bounded
 def _zeros(size: int) -> np.ndarray:
     zeros = np.zeros(size)
     zeros.flags.writeable = False

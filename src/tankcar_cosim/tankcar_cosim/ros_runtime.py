@@ -52,9 +52,9 @@ def configure_middleware(environ: Any = None) -> None:
     lockstep is a chain of small messages, each waited for (SPEC 4.3), so that hand-off
     is on the critical path of every step; in synchronous mode the publishing thread
     sends the datagram itself (Fast DDS documentation, "Changing publication mode":
-    lower latency, no notification nor context switch). Measured: CPU per lockstep step
-    -10 to -20 %, step / round-trip ratio 3.4 -> 2.6 (median of 5 alternating pairs,
-    docs/cosim.md, "Benchmark"). Nothing blocks in ``publish``: every loop writer is
+    lower latency, no notification nor context switch). Measured, same code, 8
+    alternating pairs: step -30 %, CPU per step -25 %, step / round-trip ratio 2.55 ->
+    2.28 (docs/cosim.md, "Benchmark"). Nothing blocks in ``publish``: every loop writer is
     KEEP_LAST and the lockstep keeps fewer samples in flight than the history depth.
     Must run before rclpy creates the DDS participant (:func:`init_ros` calls it).
     """

@@ -116,8 +116,7 @@ class TankCarVehicle:
         wrench, _, _, kin = system.evaluate(integ.t, integ.q, integ.u, 0.0)
         acc = system.accelerations(wrench, kin).reshape(-1, DOF_PER_BODY)
         i = system.bodies.index("car_body")
-        arm = kin.rotation[i] @ (self.tank_axis_point() - system.bodies.reference_position[i])
-        return kin, acc[i], i, arm
+        return kin, acc[i], i, self._tank_arm(kin.rotation[i], i)
 
     def _car_body_rotation(self):
         """(R, i, arm) of the car body for the current state, without evaluating forces.
@@ -138,8 +137,11 @@ class TankCarVehicle:
             kernel._rotation(q[base + 3], chi, q[base + 5], rotation)
         else:
             rotation = Kinematics(system, q, self.integrator.u).rotation[i]
-        arm = rotation @ (self.tank_axis_point() - system.bodies.reference_position[i])
-        return rotation, i, arm
+        return rotation, i, self._tank_arm(rotation, i)
+
+    def _tank_arm(self, rotation: np.ndarray, i: int) -> np.ndarray:
+        """R (r_O - r_cg,ref): from the car body's centre of mass to O, world axes."""
+        return rotation @ (self.tank_axis_point() - self.system.bodies.reference_position[i])
 
     def tank_motion(self) -> dict:
         """Motion of the tank axis point O in the tank (= car body) frame.
