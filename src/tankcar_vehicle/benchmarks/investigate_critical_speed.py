@@ -31,6 +31,10 @@ Variations (``--vary NAME=VALUE``, repeatable):
 - ``side_bearing_gap_mm``: move the side-bearing planes to that gap;
 - ``wheelrail_mu``: tread and flange friction; ``fastsim``: FASTSIM on the grid CELLSxSTRIPS
   (e.g. 10x10); ``fastrip``: FaStrip on the grid CELLSxSTRIPS (e.g. 10x6);
+- ``adapter_crown_stiffness``: scale the normal and stick stiffness and damping of the
+  four crown-pad points of every adapter by VALUE (0.25: Table 2.3's adapter Kc, Cc shared
+  by the four points instead of on each); ``adapter_crown_normal`` /
+  ``adapter_crown_stick``: the normal (Kc, Cc) or the stick (kt, ct) element only;
 - ``substep_s``: the integrator's sub-step.
 """
 
@@ -64,6 +68,14 @@ GROUPS = {
     "wedge_slope_mu": "wedge_bolster/",
     "centre_plate_mu": "centre_plate/",
     "side_bearing_mu": "side_bearing/",
+}
+
+
+#: which arrays of the adapter crown points each ``adapter_crown_*`` variation scales
+ADAPTER_CROWN = {
+    "adapter_crown_stiffness": ("stiffness", "damping", "stick_stiffness", "stick_damping"),
+    "adapter_crown_normal": ("stiffness", "damping"),
+    "adapter_crown_stick": ("stick_stiffness", "stick_damping"),
 }
 
 
@@ -116,7 +128,7 @@ def snapshots(directory: Path, top: float, bottom: float, hold: float, rate: flo
     k, rows = 0, []
     targets = list(np.arange(math.floor(top) - 1, bottom - 1e-9, -1.0))
     wall = time.perf_counter()
-    end = hold + (top - bottom) / rate
+    end = hold + (top - bottom) / rate + 0.5  # the programme reaches the bottom at end - 0.5
     while k * MACRO_STEP_NS * 1e-9 < end and targets:
         k = run_steps(car, track, k, 50, rows)
         speed = car.frame.speed
@@ -163,6 +175,12 @@ def apply_variation(car, name: str, value: str) -> None:
             params[f"{name}_cells"], params[f"{name}_strips"] = cells, strips
         contact = WheelRailContact(params)
         car.contact = car.coupling.contact = contact
+    elif name in ADAPTER_CROWN:
+        # the four crown-pad points of every adapter (0.25 on both elements: Table 2.3's Kc,
+        # Cc shared by the four points, the "pair" basis)
+        mask = np.char.startswith(groups, "adapter/") & (np.char.find(labels, "/crown") >= 0)
+        for array in ADAPTER_CROWN[name]:
+            getattr(contacts, array)[mask] *= float(value)
     elif name == "substep_s":
         car.vehicle.integrator.substep = float(value)
     else:

@@ -73,10 +73,9 @@ def test_canted_curve_at_balance_speed_loads_both_sides_of_the_car_alike(canted_
 @pytest.mark.slow
 @pytest.mark.xfail(
     reason="three-piece bogie physics, not an error (docs/vehicle_validation.md, section 3): "
-    "means over 150-215 m 0.5, -6.3, 12.5, 2.2 % on wheelsets 1-4 (peak 22 % after the entry); "
-    "the side frames load the two ends of each axle unequally (8-9 % on the leading wheelsets "
-    "even with frictionless wedges) and the sticking wedges hold the entry transition's twist; "
-    "the wheelset roll balance closes within 1-2 kN",
+    "means over 150-215 m 1.4, 2.6, 5.9, -0.9 % on wheelsets 1-4, up to 8.8 % over 80-215 m; "
+    "the side frames load the two ends of each axle unequally (7.8-8.6 % on the leading "
+    "wheelsets with frictionless wedges); the wheelset roll balance closes within 2 kN",
     strict=True,
 )
 def test_canted_curve_loads_each_wheelsets_wheels_alike(canted_curve):
