@@ -134,3 +134,7 @@ adapter:
   height_above_axle_m: 0.12            # ASSUMPTION: pedestal roof 0.12 m above axle centre
   pad_length_m: 0.15                   # ASSUMPTION: adapter crown pad 150 x 100 mm
   pad_width_m: 0.10
+  stiffness_basis: point               # Table 2.3 Kc, Cc on each of the 4 crown-pad points;
+                                       # "pair": shared by them (docs/vehicle_validation.md 6.7)
+  stick_stiffness_MN_per_m: null       # stick (tangential) stiffness of an adapter's 4 crown
+                                       # points together; null: stick.stiffness_ratio x Kc per point

@@ -104,6 +104,54 @@ def centre_plate_seat_pair(params: VehicleParameters) -> ContactPairParameters:
     )
 
 
+ADAPTER_STIFFNESS_BASES = ("point", "pair")
+ADAPTER_CROWN_POINTS = 4  # elements.adapter: the corners of the crown pad
+
+
+def adapter_crown_pair(params: VehicleParameters) -> ContactPairParameters:
+    """Contact parameters of one of the four crown-pad points of an axle-box adapter.
+
+    Normal element, ``adapter.stiffness_basis``:
+    ``point`` (default): Table 2.3's Kc, Cc on each crown point (an adapter's vertical
+    stiffness 4 Kc);
+    ``pair``: Kc, Cc of the whole adapter - side frame contact, shared by the four points
+    (Kc/4, Cc/4 each; vertical 4 x Kc/4 = Kc), the reading of the centre plate
+    (docs/vehicle_validation.md, section 6.7).
+    Stick element: ``adapter.stick_stiffness_MN_per_m`` K_t, the tangential stick stiffness
+    of the four crown points together (kt = K_t / 4 per point, ct = kt Cc / Kc: the normal
+    element's time constant); ``null``: the common rule, kt = ``stick.stiffness_ratio`` x
+    the point's normal stiffness. The stops (jaws, thrust lugs) are one point each and keep
+    Table 2.3's values.
+    """
+    pair = contact_pair(params, "adapter")
+    basis = (
+        params.raw("adapter.stiffness_basis") if params.has("adapter.stiffness_basis") else "point"
+    )
+    if basis not in ADAPTER_STIFFNESS_BASES:
+        raise VehicleParameterError(
+            f"{params.source}: adapter.stiffness_basis must be one of "
+            f"{list(ADAPTER_STIFFNESS_BASES)}, got {basis!r}"
+        )
+    if basis == "pair":
+        share = 1.0 / ADAPTER_CROWN_POINTS
+        pair = replace(
+            pair,
+            stiffness=share * pair.stiffness,
+            damping=share * pair.damping,
+            stick_stiffness=share * pair.stick_stiffness,
+            stick_damping=share * pair.stick_damping,
+        )
+    key = "adapter.stick_stiffness_MN_per_m"
+    if not params.has(key) or params.raw(key) is None:
+        return pair
+    stick_stiffness = params.quantity(key, positive=True) / ADAPTER_CROWN_POINTS
+    return replace(
+        pair,
+        stick_stiffness=stick_stiffness,
+        stick_damping=stick_stiffness * pair.damping / pair.stiffness,
+    )
+
+
 def spring_stiffness(params: VehicleParameters, group: str) -> np.ndarray:
     base = f"springs.{group}"
     kxy = params.quantity(f"{base}.kxy_kN_per_m", positive=True)
@@ -313,6 +361,7 @@ def build_tank_car(
     seat_pair = centre_plate_seat_pair(p)
     sb_pair = contact_pair(p, "side_bearing")
     ad_pair = contact_pair(p, "adapter")
+    crown_pair = adapter_crown_pair(p)
     crown_height = axle_height + p.quantity("adapter.height_above_axle_m", positive=True)
     for n, x_c, idx in bogies:
         bolster = idx["bolster"]
@@ -360,6 +409,7 @@ def build_tank_car(
                     p.quantity("adapter.clearance_longitudinal_mm", nonnegative=True),
                     p.quantity("adapter.clearance_lateral_mm", nonnegative=True),
                     ad_pair,
+                    crown_pair,
                 )
     prescribed = (
         [bd.name for bd in b.bodies if bd.kind == "wheelset"] if wheelsets_prescribed else []

@@ -277,6 +277,69 @@ def test_centre_plate_stick_parameter_null_falls_back_and_bad_values_are_refused
             centre_plate_seat_pair(base.override({"centre_plate": {key: value}}))
 
 
+def _adapter_crown_stiffness(overrides: dict | None = None):
+    """Vertical stiffness of the adapter under wheelset 1's left end: finite difference of
+    its four crown points' normal forces as the left side frame of bogie 1 (which rests on
+    the adapters of wheelsets 1 and 2) is lowered by 1 micrometre from the rest state."""
+    config = {"extends": "tankcar_loaded.yaml", **(overrides or {})}
+    car = TankCarVehicle.from_dict(config)
+    system = car.system
+    q_rest = rest_state(system)
+    labels = np.array(system.contacts.labels).astype(str)
+    crown = np.char.startswith(labels, "wheelset1.l/crown")
+    frame = system.bodies.index("bogie1.side_frame_l")
+
+    def normal(q):
+        _, contact, _, _ = system.evaluate(0.0, q, np.zeros_like(q), 0.0)
+        return contact["normal_force"][crown]
+
+    base = normal(q_rest)
+    q = q_rest.copy()
+    step = 1e-6
+    q[6 * frame + 2] -= step
+    return system, crown, base, (normal(q) - base).sum() / step
+
+
+def test_adapter_stiffness_basis_point_and_pair_match_their_closed_forms():
+    """Table 2.3's adapter Kc = 100 MN/m (docs/vehicle_validation.md, section 6.7): on each
+    of the four crown-pad points by default (adapter vertical stiffness 4 Kc), shared by
+    them with ``stiffness_basis: pair`` (Kc). The stick element follows the common rule
+    kt = 0.837 x the point's k (docs/vehicle.md) unless ``stick_stiffness_MN_per_m`` gives
+    the four points' total K_t (kt = K_t / 4, ct = kt Cc / Kc)."""
+    kc, cc = 100e6, 30e3
+    system, crown, base, stiffness = _adapter_crown_stiffness()
+    assert crown.sum() == 4 and np.all(base > 0.0)
+    assert stiffness == pytest.approx(4 * kc, rel=1e-3)
+    assert system.contacts.stick_stiffness[crown] == pytest.approx(0.837 * kc)
+    system, crown, base, stiffness = _adapter_crown_stiffness(
+        {"adapter": {"stiffness_basis": "pair"}}
+    )
+    assert np.all(base > 0.0)
+    assert stiffness == pytest.approx(kc, rel=1e-3)
+    assert system.contacts.damping[crown] == pytest.approx(cc / 4)
+    assert system.contacts.stick_stiffness[crown] == pytest.approx(0.837 * kc / 4)
+    system, crown, _, stiffness = _adapter_crown_stiffness(
+        {"adapter": {"stiffness_basis": "pair", "stick_stiffness_MN_per_m": 335.0}}
+    )
+    assert stiffness == pytest.approx(kc, rel=1e-3)
+    assert system.contacts.stick_stiffness[crown] == pytest.approx(335e6 / 4)
+    assert system.contacts.stick_damping[crown] == pytest.approx(335e6 / 4 * cc / kc)
+    stops = np.char.startswith(np.array(system.contacts.labels).astype(str), "wheelset1.l/stop")
+    assert system.contacts.stiffness[stops] == pytest.approx(kc)  # one point each: unchanged
+
+
+def test_adapter_bad_stiffness_basis_or_stick_is_refused_naming_the_parameter():
+    from tankcar_vehicle.model import adapter_crown_pair
+    from tankcar_vehicle.params import VehicleParameterError, VehicleParameters
+
+    base = VehicleParameters.from_config("tankcar_loaded")
+    with pytest.raises(VehicleParameterError, match="adapter.stiffness_basis"):
+        adapter_crown_pair(base.override({"adapter": {"stiffness_basis": "adapter"}}))
+    for value in (0, -1.0, "stiff"):
+        with pytest.raises(VehicleParameterError, match="stick_stiffness_MN_per_m"):
+            adapter_crown_pair(base.override({"adapter": {"stick_stiffness_MN_per_m": value}}))
+
+
 def test_adapter_clearance_lets_the_bogie_shift_3_mm_then_stops_it():
     """Frictionless statics under a longitudinal push on the car body: the side frames
     slide on the adapters through the 3 mm clearance (SPEC 2.5) and stop on the jaws:

@@ -28,7 +28,10 @@ def add_adapter_contacts(
     clearance_x: float,
     clearance_y: float,
     pair: ContactPairParameters,
+    crown_pair: ContactPairParameters | None = None,
 ) -> None:
+    """``pair``: the stops' parameters (and the crown points' unless ``crown_pair``)."""
+    crown_pair = pair if crown_pair is None else crown_pair
     half_l, half_w = 0.5 * pad_length, 0.5 * pad_width
     k = 0
     for dx in (-half_l, half_l):
@@ -42,7 +45,7 @@ def add_adapter_contacts(
                 wheelset,
                 p - wheelset_centre,
                 [0.0, 0.0, 1.0],
-                pair,
+                crown_pair,
                 label=f"{name}/crown{k}",
             )
     stop_depth = np.array([0.0, 0.0, -0.5 * half_l])  # stops below the crown
