@@ -42,6 +42,8 @@ Variants (one change each, in memory; the shipped files are not touched):
   segment centroid);
 - ``adapter_pair``: the adapter's Table 2.3 Kc, Cc shared by its four crown-pad points
   (Kc/4, Cc/4 each, stick stiffness with them) instead of Kc, Cc on each;
+- ``adapter_pair_stick_x2``: ``adapter.stiffness_basis: pair`` with the crown points'
+  stick at 670 MN/m per adapter (twice the default's 4 x 0.837 x 100 MN/m);
 - ``plate_laterally_free``: the car body free to shift laterally on its plates (not a
   reading of SPEC: a mechanism probe): the plates' rim points 10 mm inside the bowl wall
   and the centre-plate friction off.
@@ -83,6 +85,7 @@ VARIANTS = (
     "point_mass_cargo",
     "adapter_pair",
     "plate_laterally_free",
+    "adapter_pair_stick_x2",
 )
 
 
@@ -102,6 +105,8 @@ def build(variant: str, fill: float, cargo_mass: float) -> TankCarOnTrack:
         overrides["centre_plate"] = {"stiffness_basis": "point"}
     elif variant == "plate_16in":
         overrides["centre_plate"] = {"diameter_m": 16 * 0.0254}
+    elif variant == "adapter_pair_stick_x2":
+        overrides["adapter"] = {"stiffness_basis": "pair", "stick_stiffness_MN_per_m": 670.0}
     car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded", "overrides": overrides})
     contacts = car.system.contacts
     labels = np.array(contacts.labels).astype(str)
