@@ -10,7 +10,7 @@ Prints the wall time of each stage and ratios against baselines measured in the 
 
 - bag reading (decode + align) against iterating the raw MCAP records without decoding them
   (the I/O floor), and against the same reading with per-message mcap_ros2 decoding instead
-  of the numpy fixed-prefix decoding (cdr_layout);
+  of the numpy fixed-prefix decoding (tankcar_cosim.cdr.columns);
 - the vectorized measures + all shipped criteria sets against a plain per-sample Python loop
   computing only Y/Q, unloading ratio and Weinstock ratio (the simple baseline).
 """

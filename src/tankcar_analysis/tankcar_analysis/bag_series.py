@@ -5,7 +5,8 @@ single ``.mcap`` file, split files in metadata order, a killed writer's file up 
 complete chunk, no ROS runtime); this module only turns the payloads of the wanted topics
 into columns, in the one linear pass that reader makes. All payloads of a topic are decoded
 at once with numpy where the wanted fields lie in the message's fixed-size prefix
-(:mod:`tankcar_analysis.cdr_layout`), else message by message with the reader's mcap_ros2
+(:mod:`tankcar_cosim.cdr.columns`, on the layout parsed from the definition stored in the
+bag), else message by message with the reader's mcap_ros2
 decoder.
 
 The result is columnar: per topic the step indices, the times and one numpy array per field
@@ -23,8 +24,13 @@ from pathlib import Path
 import numpy as np
 
 from tankcar_cosim.bag.reader import BagReader, BagReadError
+from tankcar_cosim.cdr.columns import can_decode, decode_fixed_prefix, fixed_prefix_dtype
+from tankcar_cosim.cdr.layout import (
+    UnknownMessageTypeError,
+    canonical_type_name,
+    schema_layouts,
+)
 
-from .cdr_layout import can_decode, decode_fixed_prefix, fixed_prefix_dtype
 from .errors import BagError
 
 
@@ -78,9 +84,10 @@ def _columns_fast(
         return None
     try:
         definition = reader.schema_text(payloads.type_name)
-    except BagReadError:
-        return None
-    dtype = fixed_prefix_dtype(definition)
+        layouts = schema_layouts(payloads.type_name, definition)
+    except (BagReadError, UnknownMessageTypeError, ValueError):
+        return None  # the per-message decoder says what is wrong with the schema
+    dtype = fixed_prefix_dtype(layouts[canonical_type_name(payloads.type_name)])
     if dtype is None or not set(names) <= set(dtype.names):
         return None
     if not all(can_decode(data, dtype) for data in payloads.data):

@@ -69,8 +69,9 @@ def test_bag_with_ros_serialized_messages(tmp_path):
 
 
 def test_fast_and_reference_decoding_agree_on_ros_cdr(tmp_path, monkeypatch):
-    """On CDR from the ROS serializer the numpy fixed-prefix path (cdr_layout) is taken for
-    the step topics and gives exactly what the per-message reference decoder gives."""
+    """On CDR from the ROS serializer the numpy fixed-prefix path (tankcar_cosim.cdr.columns)
+    is taken for the step topics and gives exactly what the per-message reference decoder
+    gives."""
     from tankcar_analysis import bag_series
 
     test_bag_with_ros_serialized_messages(tmp_path)

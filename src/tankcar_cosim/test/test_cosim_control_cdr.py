@@ -1,7 +1,8 @@
 """control_cdr against rclpy's own serializer: the hand-built StepCommand, StepDone and
 Clock samples are byte-identical to ``serialize_message`` (alignment padding zeroed, as a
-publisher sends it: bag/cdr.py), and decoding gives back what ``deserialize_message``
-reads. The reference is the generated type support (rosidl + Fast CDR), not this code."""
+publisher sends it: tankcar_cosim.cdr.zero_padding), and decoding gives back what
+``deserialize_message`` reads. The reference is the generated type support (rosidl + Fast
+CDR), not this code."""
 
 import itertools
 
@@ -9,7 +10,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
-from tankcar_cosim.bag.cdr import zero_padding
+from tankcar_cosim.cdr import zero_padding
 from tankcar_cosim.control_cdr import (
     ControlCdrError,
     StepCommandDecoder,

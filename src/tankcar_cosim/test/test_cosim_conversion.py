@@ -9,8 +9,8 @@ pytest.importorskip("rclpy")
 
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
-from tankcar_cosim.bag.cdr import zero_padding  # noqa: E402
 from tankcar_cosim.bag.writer import log_time_from_cdr  # noqa: E402
+from tankcar_cosim.cdr import zero_padding  # noqa: E402
 from tankcar_cosim.messages import (  # noqa: E402
     RECORD_TYPES,
     Clock,

@@ -1,7 +1,8 @@
 """record_cdr against rclpy's serializer: for every record type, the bytes built from the
 record equal ``serialize_message(to_ros(record))`` with the padding zeroed (what a
-publisher sends, bag/cdr.py). The reference is the generated type support (rosidl + Fast
-CDR), not this code; random records cover empty and odd-length sequences and strings."""
+publisher sends, tankcar_cosim.cdr.zero_padding). The reference is the generated type
+support (rosidl + Fast CDR), not this code; random records cover empty and odd-length
+sequences and strings."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ pytest.importorskip("rclpy")
 
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
-from tankcar_cosim.bag.cdr import zero_padding  # noqa: E402
+from tankcar_cosim.cdr import zero_padding  # noqa: E402
 from tankcar_cosim.messages import RECORD_TYPES, Clock, Signal, field_specs  # noqa: E402
 from tankcar_cosim.pytest_plugin import needs_workspace  # noqa: E402
 from tankcar_cosim.record_cdr import (  # noqa: E402

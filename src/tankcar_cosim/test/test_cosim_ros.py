@@ -614,7 +614,7 @@ def test_bytes_from_another_process_equal_the_in_process_bytes(ros_domain, ros_p
     and inside it (Signal)."""
     import rclpy
 
-    from tankcar_cosim.bag.cdr import zero_padding
+    from tankcar_cosim.cdr import zero_padding
     from tankcar_cosim.messages import CargoProperties, Signal
     from tankcar_cosim.ros.qos import LOOP_QOS
     from tankcar_cosim.ros.ros_conversion import converter, serialize_record

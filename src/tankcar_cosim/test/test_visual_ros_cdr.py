@@ -33,7 +33,8 @@ pytestmark = needs_workspace
 
 def assert_same_bytes(writer: ros_cdr.CdrWriter, ros_message) -> None:
     """Same bytes as rclpy up to the end of the data (serialize_message may append a few
-    uninitialized bytes, bag/cdr.py), zero padding, 4-byte total, and read back equal."""
+    uninitialized bytes, tankcar_cosim.cdr.zero_padding), zero padding, 4-byte total, and
+    read back equal."""
     ours = writer.finish()
     reference = serialize_message(ros_message)
     assert len(ours) % 4 == 0 and len(reference) >= len(ours) - 3

@@ -1,6 +1,7 @@
-"""The numpy fixed-prefix CDR decoding (cdr_layout) against the reference per-message decoder
-of mcap_ros2, for every step message type of the contract, with random values (the leading
-run_id and sender strings of random lengths, so that the prefix starts at varying offsets)."""
+"""The numpy fixed-prefix CDR decoding (tankcar_cosim.cdr.columns) against the reference
+per-message decoder of mcap_ros2 (a third-party implementation of the same format), for
+every step message type of the contract, with random values (the leading run_id and sender
+strings of random lengths, so that the prefix starts at varying offsets)."""
 
 import numpy as np
 import pytest
@@ -8,8 +9,12 @@ from mcap.records import Schema
 from mcap_ros2._dynamic import serialize_dynamic
 from mcap_ros2.decoder import DecoderFactory
 
-from tankcar_analysis.cdr_layout import can_decode, decode_fixed_prefix, fixed_prefix_dtype
-from tankcar_analysis.synthetic import message_definition
+from tankcar_cosim.bag.schema import message_definition
+from tankcar_cosim.cdr.columns import can_decode, decode_fixed_prefix, fixed_prefix_dtype
+from tankcar_cosim.cdr.layout import installed_layout, parse_msg
+from tankcar_cosim.pytest_plugin import needs_workspace
+
+pytestmark = needs_workspace
 
 # type -> (fields expected in the fixed prefix, extra variable-size fields to fill)
 HEADER = {"run_id": "string", "sender": "string"}
@@ -68,7 +73,7 @@ def _message(rng, dtype, extra):
 def test_fixed_prefix_matches_reference_decoder(type_short):
     type_name = f"tankcar_msgs/msg/{type_short}"
     definition = message_definition(type_name)
-    dtype = fixed_prefix_dtype(definition)
+    dtype = fixed_prefix_dtype(installed_layout(type_name))
     expected_prefix, extra = CASES[type_short]
     if expected_prefix is not None:
         assert list(dtype.names) == expected_prefix
@@ -89,18 +94,22 @@ def test_fixed_prefix_matches_reference_decoder(type_short):
             )
 
 
+def _prefix(text: str):
+    return fixed_prefix_dtype(parse_msg("pkg/msg/T", text))
+
+
 def test_constants_and_defaults_are_not_fields_and_big_endian_is_refused():
     text = "uint8 MODE_A=1\nuint8 MODE_B = 2\nuint8 mode\nfloat64 x 1.5\nstring name\nfloat64 y\n"
-    dtype = fixed_prefix_dtype(text)
+    dtype = _prefix(text)
     assert dtype.names == ("mode", "x")
     assert dtype.fields["x"][1] == 8  # float64 aligned to 8 after one byte
     assert dtype.itemsize == 16
     assert not can_decode(b"\x00\x00" + bytes(16), dtype)  # big-endian CDR
     assert not can_decode(b"\x00\x01" + bytes(10), dtype)  # too short
-    assert fixed_prefix_dtype("string only\n") is None
+    assert _prefix("string only\n") is None
     # after leading strings only a field aligned to 8 starts at a known phase
-    assert fixed_prefix_dtype("string a\nuint32 n\nfloat64 x\n") is None
-    dtype = fixed_prefix_dtype("string a\nstring b\nuint64 step\nfloat64 x\n")
+    assert _prefix("string a\nuint32 n\nfloat64 x\n") is None
+    dtype = _prefix("string a\nstring b\nuint64 step\nfloat64 x\n")
     assert dtype.names == ("step", "x") and dtype.metadata["leading_strings"] == 2
     # a = "abc" (4 + 4 bytes), b = "" (4 + 1), then step aligned to 8 at body offset 16
     payload = b"\x00\x01\x00\x00" + b"\x04\x00\x00\x00abc\x00" + b"\x01\x00\x00\x00\x00"
