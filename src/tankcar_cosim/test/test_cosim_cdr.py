@@ -311,3 +311,41 @@ def test_bad_samples_are_refused_naming_the_type():
     broken[4:8] = (2**31).to_bytes(4, "little")  # run_id length past the end
     with pytest.raises(CdrDecodingError, match=r"Signal\.run_id: not a CDR string"):
         type_codec.decode(bytes(broken))
+
+
+@pytest.mark.parametrize(
+    "type_name, constant_names",
+    [
+        ("tankcar_msgs/msg/StepDone", ("run_id", "participant", "message")),
+        ("tankcar_msgs/msg/StepCommand", ("run_id", "reason")),
+        ("tankcar_msgs/msg/SloshWrench", ("run_id", "sender", "mode_count")),
+        ("visualization_msgs/msg/Marker", ("ns", "id", "text")),
+    ],
+)
+def test_a_specialized_codec_equals_the_general_one(type_name, constant_names):
+    """Fields fixed at build time (strings of every length modulo 8, scalars) give the
+    general codec's bytes, as does a "usual" field given another value (general path); the
+    specialized decoder reads its own samples and refuses (None) samples with other values
+    of the fixed fields."""
+    rng = np.random.default_rng(6)
+    type_codec = codec(type_name)
+    names = [field.name for field in type_codec.layout.fields]
+    for _ in range(16):
+        value = random_message(type_codec, type_name, rng)
+        other = random_message(type_codec, type_name, rng)
+        fixed = {name: getattr(value, name) for name in constant_names[:-1]}
+        usual = {constant_names[-1]: getattr(value, constant_names[-1])}
+        special = type_codec.specialize(fixed, usual)
+        rest = [getattr(value, name) for name in names if name not in fixed]
+        data = special.encode_fields(*rest)
+        assert data == type_codec.encode(value)
+        assert_same_values(value, special.decode(data), type_name)
+        # a usual field with another value: the general codec's bytes
+        unusual = value._replace(**{constant_names[-1]: getattr(other, constant_names[-1])})
+        rest = [getattr(unusual, name) for name in names if name not in fixed]
+        assert special.encode_fields(*rest) == type_codec.encode(unusual)
+        changed = value._replace(**{constant_names[0]: getattr(other, constant_names[0])})
+        if getattr(changed, constant_names[0]) != getattr(value, constant_names[0]):
+            assert special.decode(type_codec.encode(changed)) is None
+    with pytest.raises(ValueError, match="has no field"):
+        type_codec.specialize({"no_such_field": 1})

@@ -1,8 +1,9 @@
-"""control_cdr against rclpy's own serializer: the hand-built StepCommand, StepDone and
-Clock samples are byte-identical to ``serialize_message`` (alignment padding zeroed, as a
-publisher sends it: tankcar_cosim.cdr.zero_padding), and decoding gives back what
-``deserialize_message`` reads. The reference is the generated type support (rosidl + Fast
-CDR), not this code."""
+"""control_cdr: its functions pass the fields in the .msg order (StepCommand, StepDone and
+Clock samples equal ``serialize_message`` with the padding zeroed, as a publisher sends it,
+and decode to what ``deserialize_message`` reads; the reference is the generated type
+support, rosidl + Fast CDR), and the hot loop's specialized fast paths give exactly what the
+general codec gives, for every alignment case of the strings. The generated codec itself is
+checked for every type in test_cosim_cdr.py."""
 
 import itertools
 
@@ -45,7 +46,7 @@ def _reference(message, type_name):
     return zero_padding(type_name, serialize_message(message))
 
 
-@pytest.mark.parametrize("run_id, reason", list(itertools.product(TEXTS, TEXTS[::3])))
+@pytest.mark.parametrize("run_id, reason", list(zip(TEXTS, TEXTS[::-1], strict=True)))
 def test_step_command_bytes_equal_rclpy(run_id, reason):
     for phase, (step, t_ns, dt_ns) in zip((0, 1, 2, 3), INTEGERS * 2, strict=False):
         message = StepCommand(
@@ -72,7 +73,9 @@ def test_step_command_bytes_equal_rclpy(run_id, reason):
         )
 
 
-@pytest.mark.parametrize("run_id, participant", list(itertools.product(TEXTS[::2], TEXTS)))
+@pytest.mark.parametrize(
+    "run_id, participant", list(zip(TEXTS, TEXTS[3:] + TEXTS[:3], strict=True))
+)
 def test_step_done_bytes_equal_rclpy(run_id, participant):
     for text, (step, wall, compute) in zip(TEXTS[::3], INTEGERS + INTEGERS[:1], strict=True):
         message = StepDone(

@@ -94,13 +94,16 @@ class _Knowledge:
     """What the generator knows of the body offset at a point: offset = residue mod modulus
     (modulus 1, 2, 4 or 8)."""
 
-    __slots__ = ("modulus", "residue")
+    __slots__ = ("exact", "modulus", "residue")
 
     def __init__(self, modulus: int = 8, residue: int = 0):
         self.modulus, self.residue = modulus, residue
+        self.exact: int | None = 0  # the offset itself while no field of variable size came
 
     def advance(self, size: int) -> None:
         self.residue = (self.residue + size) % self.modulus
+        if self.exact is not None:
+            self.exact += size
 
     def static_gap(self, to: int) -> int | None:
         """The pad bytes before a field aligned to ``to`` if known at build time."""
@@ -110,6 +113,7 @@ class _Knowledge:
 
     def aligned(self, to: int) -> None:
         """After a runtime alignment to ``to``."""
+        self.exact = None
         if to > self.modulus:
             self.modulus, self.residue = to, 0
         else:
@@ -117,7 +121,7 @@ class _Knowledge:
 
     def forget(self, keep: int = 1) -> None:
         """Only ``offset mod keep`` (which must be 0) stays known."""
-        self.modulus, self.residue = keep, 0
+        self.modulus, self.residue, self.exact = keep, 0, None
 
 
 class _Generator:
@@ -143,7 +147,7 @@ class _Generator:
         return f"{prefix}{self._names}"
 
     def constant(self, value: Any, prefix: str) -> str:
-        key = (prefix, value if not isinstance(value, np.dtype) else value.str)
+        key = (prefix, type(value), value if not isinstance(value, np.dtype) else value.str)
         name = self._constants.get(key)
         if name is None:
             name = self._constants[key] = f"{prefix}{len(self._constants)}"
@@ -194,6 +198,7 @@ class _Encoder:
         self.known = _Knowledge()
         self.run_format = ""  # pending scalar run: struct format and value expressions
         self.run_values: list[str] = []
+        self.prefix = b""  # the bytes after the header that are constants (specialize)
 
     def emit(self, line: str) -> None:
         self.lines.append("    " * self.indent + line)
@@ -227,6 +232,20 @@ class _Encoder:
 
     def count(self, expression: str) -> None:
         self.scalar("uint32", expression)
+
+    def constant_string(self, text: str) -> None:
+        """A string known when the codec is built: its length and bytes in the struct run, or
+        in :attr:`prefix` while nothing else came before it."""
+        data = text.encode() + b"\x00"
+        if not self.lines and not self.run_format and self.known.exact is not None:
+            gap = -self.known.exact & 3
+            self.prefix += bytes(gap) + struct.pack("<I", len(data)) + data
+            self.known.advance(gap + 4 + len(data))
+            return
+        self.align(4)
+        self.run_format += f"I{len(data)}s"
+        self.run_values += [str(len(data)), self.gen.constant(data, "B")]
+        self.known.advance(4 + len(data))
 
     def string(self, expression: str, bound: int | None, label: str) -> None:
         text = self.gen.local("t")
@@ -289,6 +308,19 @@ class _Encoder:
                 f"more than the bound {field.count}')"
             )
 
+    def root_fields(self, fields: tuple[FieldLayout, ...], constants: Mapping[str, Any]) -> None:
+        """The root type's fields: arguments ``f_<name>``, or the value in ``constants``."""
+        for field in fields:
+            label = f"{self.gen.root}.{field.name}"
+            if field.name not in constants:
+                self.field(field, f"f_{field.name}", label)
+            elif field.type == "string" and not field.array:
+                self.constant_string(constants[field.name])
+            elif field.is_primitive and not field.array:
+                self.scalar(field.type, self.gen.constant(constants[field.name], "K"))
+            else:
+                raise ValueError(f"{label}: only a string or a scalar can be a constant")
+
     def primitive_array(self, field: FieldLayout, expression: str, label: str) -> None:
         size = PRIMITIVE_SIZES[field.type]
         data = self.gen.local("a")
@@ -331,6 +363,9 @@ class _Decoder:
         self.known = _Knowledge()
         self.run_format = ""
         self.run_names: list[str] = []
+        self.checks: list[str] = []  # specialized decoders: the constants' conditions
+        self._spans: list[tuple[int, int]] = []  # (start, size) of constant bytes to compare
+        self._span_bytes: list[bytes] = []
 
     def emit(self, line: str) -> None:
         self.lines.append("    " * self.indent + line)
@@ -389,6 +424,84 @@ class _Decoder:
         self.emit(f"o = {end}")
         self.known.forget()
         return name
+
+    def root_fields(self, fields: tuple[FieldLayout, ...], constants: Mapping[str, Any]) -> list:
+        """Reads the root type's fields; a field in ``constants`` must hold that value (else
+        the sample is not of the specialization: :attr:`checks`)."""
+        values = []
+        plain: list[FieldLayout] = []
+        for field in (*fields, None):
+            if field is not None and field.name not in constants:
+                plain.append(field)
+                continue
+            values.extend(self.fields(tuple(plain), self.gen.root))
+            plain = []
+            if field is None:
+                break
+            value = self.gen.constant(constants[field.name], "K")
+            if field.type == "string" and not field.array:
+                self._constant_string(constants[field.name])
+            elif field.is_primitive and not field.array:
+                self.checks.append(f"{self.scalar(field.type)} == {value}")
+            else:
+                raise ValueError(
+                    f"{self.gen.root}.{field.name}: only a string or a scalar can be a constant"
+                )
+            values.append(value)
+        return values
+
+    def _constant_string(self, text: str) -> None:
+        """A string of known value: compared as bytes of the sample (``startswith``) when it
+        starts the sample's constant bytes or follows them (the zero gap before it
+        included, as a publisher writes it); else its length and bytes read with the struct
+        run and compared."""
+        data = text.encode() + b"\x00"
+        exact = self.known.exact
+        if exact is not None and (not self._spans or sum(self._spans[-1]) == 4 + exact):
+            gap = -exact & 3
+            self.run_format += f"{gap + 4 + len(data)}x"
+            self.known.advance(gap + 4 + len(data))
+            self._constant_bytes(4 + exact, bytes(gap) + struct.pack("<I", len(data)) + data)
+            return
+        self.align(4)
+        length, content = self.gen.local(), self.gen.local()
+        self.run_names += [length, content]
+        self.known.advance(4 + len(data))
+        if len(data) == 1:  # the empty string: length 1, the NUL
+            self.run_format += "IB"
+            self.checks += [f"{length} == 1", f"{content} == 0"]
+        else:
+            self.run_format += f"I{len(data)}s"
+            self.checks += [
+                f"{length} == {len(data)}",
+                f"{content} == {self.gen.constant(data, 'B')}",
+            ]
+
+    def _constant_bytes(self, start: int, data: bytes) -> None:
+        """Check that the sample holds ``data`` at ``start`` (joined to the previous span
+        when they touch: one slice comparison)."""
+        if self._spans and sum(self._spans[-1]) == start:
+            previous_start, _ = self._spans[-1]
+            self._span_bytes[-1] += data
+            self._spans[-1] = (previous_start, start + len(data) - previous_start)
+        else:
+            self._spans.append((start, len(data)))
+            self._span_bytes.append(data)
+
+    def prefix_starts_at_body(self) -> bool:
+        return bool(self._spans) and self._spans[0][0] == 4
+
+    def prepend_span(self, data: bytes) -> None:
+        """Compare ``data`` at the sample's start too (the header: with the first span)."""
+        start, size = self._spans[0]
+        self._spans[0] = (0, start + size)
+        self._span_bytes[0] = data + self._span_bytes[0]
+
+    def span_checks(self) -> list[str]:
+        return [
+            f"data.startswith({self.gen.constant(data, 'B')}, {start})"
+            for (start, size), data in zip(self._spans, self._span_bytes, strict=True)
+        ]
 
     def message(self, type_name: str, label: str) -> str:
         """Reads a message's fields; the expression that builds it."""
@@ -500,16 +613,12 @@ class _Decoder:
 # (and the field where the generated code checks it).
 _SOURCE = """\
 def encode_fields({arguments}):
-    buf = bytearray(HEADER)
     try:
-        pass
 {encode_body}\
     except CdrEncodingError:
         raise
     except (struct.error, TypeError, ValueError, OverflowError, AttributeError) as error:
         raise CdrEncodingError(f"{label}: {{error}}") from None
-    buf += ZEROS[: -len(buf) & 3]
-    return bytes(buf)
 
 
 def encode(v):
@@ -535,6 +644,38 @@ def decode(data):
         raise CdrDecodingError(f"{label}: {{error}}") from None
     if o > n:
         raise CdrDecodingError(f"{label}: sample of {{n}} bytes ends inside the data")
+    return {factory}({values})
+"""
+
+_FINISH = """\
+        buf += ZEROS[: -len(buf) & 3]
+        return bytes(buf)
+"""
+
+_SPECIALIZED_SOURCE = """\
+def encode_fields({arguments}):
+    if {guard}:
+        return GENERAL({general})
+    try:
+{encode_body}\
+    except CdrEncodingError:
+        raise
+    except (struct.error, TypeError, ValueError, OverflowError, AttributeError) as error:
+        raise CdrEncodingError(f"{label}: {{error}}") from None
+
+
+def decode(data):
+    n = len(data)
+    if {size_check}{header_check}:
+        return None
+    o = 4
+    try:
+        pass
+{decode_body}\
+        if o > n or not ({checks}):
+            return None
+    except (struct.error, UnicodeDecodeError, ValueError, AttributeError):
+        return None
     return {factory}({values})
 """
 
@@ -566,35 +707,115 @@ class CdrCodec:
             name: (factories or {}).get(name) or _default_factory(name, layout)
             for name, layout in layouts.items()
         }
-        gen = _Generator(layouts, self.type_name)
-        encoder = _Encoder(gen)
-        arguments = [f"f_{field.name}" for field in self.layout.fields]
-        for field, argument in zip(self.layout.fields, arguments, strict=True):
-            encoder.field(field, argument, f"{self.type_name}.{field.name}")
-        encoder.flush()
-        decoder = _Decoder(gen, self.factories)
-        values = decoder.fields(self.layout.fields, self.type_name)
-        decoder.flush()
-        self.source = _SOURCE.format(
-            label=self.type_name,
-            arguments=", ".join(arguments),
-            unpack="".join(
-                f"        {argument} = v.{field.name}\n"
-                for field, argument in zip(self.layout.fields, arguments, strict=True)
-            ),
-            encode_body="".join(f"    {line}\n" for line in encoder.lines),
-            decode_body="".join(f"{line}\n" for line in decoder.lines),
-            factory=gen.constant(self.factories[self.type_name], "F"),
-            values=", ".join(values),
-        )
-        namespace = dict(gen.namespace)
-        exec(compile(self.source, f"<cdr codec {self.type_name}>", "exec"), namespace)  # noqa: S102
+        self._layouts = layouts
+        self.source, namespace = self._generate({})
         #: ``encode(message) -> bytes``: the message's fields read as attributes
         self.encode: Callable[[Any], bytes] = namespace["encode"]
         #: ``encode_fields(*values) -> bytes``: the root fields given in ``.msg`` order
         self.encode_fields: Callable[..., bytes] = namespace["encode_fields"]
         #: ``decode(data) -> message`` (built by the root type's factory)
         self.decode: Callable[[bytes], Any] = namespace["decode"]
+        #: a type of fixed size (no string, no sequence): the ``struct.Struct`` of its sample
+        #: after the header (final padding included), its values the scalars in ``.msg``
+        #: order, nested messages flattened; None for other types
+        self.static_struct: struct.Struct | None = namespace["static struct"]
+
+    def specialize(
+        self, fixed: Mapping[str, Any], usual: Mapping[str, Any] | None = None
+    ) -> SpecializedCodec:
+        """A codec for the messages whose root fields ``fixed`` and ``usual`` (strings or
+        scalars) have the given values: their bytes are folded into the generated structs, so
+        a message whose other fields are all of fixed size is one ``struct.pack`` /
+        ``unpack``. ``encode_fields`` takes every field but the ``fixed`` ones; given a
+        ``usual`` field with another value it encodes with the general codec."""
+        usual = dict(usual or {})
+        constants = {**fixed, **usual}
+        unknown = set(constants) - {field.name for field in self.layout.fields}
+        if unknown:
+            raise ValueError(f"{self.type_name} has no field {sorted(unknown)}")
+        source, namespace = self._generate(constants, set(fixed))
+        return SpecializedCodec(self, constants, source, namespace)
+
+    def _generate(
+        self, constants: Mapping[str, Any], fixed: set[str] = frozenset()
+    ) -> tuple[str, dict[str, Any]]:
+        gen = _Generator(self._layouts, self.type_name)
+        fields = self.layout.fields
+        arguments = [f"f_{field.name}" for field in fields if field.name not in fixed]
+        encoder = _Encoder(gen)
+        encoder.root_fields(fields, constants)
+        decoder = _Decoder(gen, self.factories)
+        values = decoder.root_fields(fields, constants)
+        decoder.flush()
+        static_size = decoder.known.exact
+        head = gen.constant(HEADER + encoder.prefix, "B")
+        static_struct = None
+        if static_size is not None and not encoder.lines:  # one struct: add the final padding
+            encoder.run_format += f"{-(4 + static_size) & 3}x"
+            packer = gen.constant("<" + encoder.run_format, "S")
+            static_struct = gen.namespace[packer]
+            packed = ", ".join(encoder.run_values)
+            encode_body = f"        return {head} + {packer}.pack({packed})\n"
+        else:
+            encoder.flush()
+            encode_body = f"        buf = bytearray({head})\n"
+            encode_body += "".join(f"    {line}\n" for line in encoder.lines)
+            encode_body += _FINISH
+        format_values = {
+            "label": self.type_name,
+            "arguments": ", ".join(arguments),
+            "encode_body": encode_body,
+            "decode_body": "".join(f"{line}\n" for line in decoder.lines),
+            "factory": gen.constant(self.factories[self.type_name], "F"),
+            "values": ", ".join(values),
+        }
+        if constants:
+            size_check = f"n != {4 + static_size}" if static_size is not None else "n < 4"
+            header_check = " or data[0] != 0 or data[1] != 1"
+            if decoder.prefix_starts_at_body():  # the header is compared with the prefix
+                decoder.prepend_span(HEADER)
+                header_check = ""
+            gen.namespace["GENERAL"] = self.encode_fields
+            general = [
+                gen.constant(constants[field.name], "K")
+                if field.name in fixed
+                else f"f_{field.name}"
+                for field in fields
+            ]
+            guards = " or ".join(
+                f"f_{name} != {gen.constant(value, 'K')}"
+                for name, value in constants.items()
+                if name not in fixed
+            )
+            source = _SPECIALIZED_SOURCE.format(
+                size_check=size_check,
+                guard=guards or "False",
+                general=", ".join(general),
+                header_check=header_check,
+                checks=" and ".join(decoder.span_checks() + decoder.checks) or "True",
+                **format_values,
+            )
+        else:
+            unpack = "".join(f"        f_{field.name} = v.{field.name}\n" for field in fields)
+            source = _SOURCE.format(unpack=unpack, **format_values)
+        namespace = dict(gen.namespace)
+        exec(compile(source, f"<cdr codec {self.type_name}>", "exec"), namespace)  # noqa: S102
+        namespace["static struct"] = static_struct if not encoder.prefix else None
+        return source, namespace
+
+
+class SpecializedCodec:
+    """:meth:`CdrCodec.specialize`: ``encode_fields(*others)`` takes the root fields not
+    fixed, in ``.msg`` order; ``decode(data)`` gives the message, or None when ``data`` is
+    not one of this specialization (other constants, another size, or not decodable: the
+    general decoder then says what is wrong)."""
+
+    def __init__(self, codec: CdrCodec, constants: Mapping[str, Any], source: str, namespace):
+        self.codec = codec
+        self.constants = dict(constants)
+        self.source = source
+        self.encode_fields: Callable[..., bytes] = namespace["encode_fields"]
+        self.decode: Callable[[bytes], Any | None] = namespace["decode"]
 
 
 @functools.cache
