@@ -169,12 +169,14 @@ class StepCommandDecoder:
     def decode(self, data: bytes) -> StepCommandFields:
         if self._fast is not None:
             fields = self._fast(data)
-            if fields is not None and fields.phase <= PHASE_MAX:
+            if fields is not None:
                 return fields
         fields = decode_step_command(data)
         if not fields.reason and fields.run_id != self._run_id:
             self._run_id = fields.run_id
-            self._fast = _COMMAND.specialize({"run_id": fields.run_id}, {"reason": ""}).decode
+            self._fast = _COMMAND.specialize(
+                {"run_id": fields.run_id}, {"reason": ""}, {"phase": PHASE_MAX}
+            ).decode
         return fields
 
 
@@ -192,7 +194,7 @@ class StepDoneDecoder:
     def decode(self, data: bytes) -> StepDoneFields:
         for fast in self._by_size.get(len(data), ()):
             fields = fast(data)
-            if fields is not None and fields.phase <= PHASE_MAX and fields.status <= STATUS_MAX:
+            if fields is not None:
                 return fields
         fields = decode_step_done(data)
         if not fields.message and (fields.run_id, fields.participant) not in self._known:
@@ -201,7 +203,8 @@ class StepDoneDecoder:
 
     def _learn(self, run_id: str, participant: str, size: int) -> None:
         fixed = {"run_id": run_id, "participant": participant}
-        fast = _DONE.specialize(fixed, {"message": ""}).decode
+        bounds = {"phase": PHASE_MAX, "status": STATUS_MAX}
+        fast = _DONE.specialize(fixed, {"message": ""}, bounds).decode
         self._known[(run_id, participant)] = (fast, size)
         if len(self._known) > _LEARNED_MAX:
             del self._known[next(iter(self._known))]

@@ -24,6 +24,7 @@ size) raises :class:`RecordEncodingError` naming the type.
 from __future__ import annotations
 
 import functools
+import struct
 from typing import Any
 
 from tankcar_cosim.cdr import HEADER, CdrCodec, CdrDecodingError, CdrEncodingError
@@ -59,7 +60,10 @@ class RecordEncoder:
             body = type_codec.static_struct  # builtin_interfaces/Time: sec, nanosec
 
             def encode_clock(record: Clock) -> bytes:
-                return HEADER + body.pack(*divmod(int(record.t_ns), _NANOSECONDS))
+                try:
+                    return HEADER + body.pack(*divmod(int(record.t_ns), _NANOSECONDS))
+                except struct.error as error:
+                    raise CdrEncodingError(f"{Clock.ROS_TYPE}: {error}") from None
 
             self._encode = encode_clock
         else:

@@ -349,3 +349,13 @@ def test_a_specialized_codec_equals_the_general_one(type_name, constant_names):
             assert special.decode(type_codec.encode(changed)) is None
     with pytest.raises(ValueError, match="has no field"):
         type_codec.specialize({"no_such_field": 1})
+
+
+def test_a_specialized_decoder_refuses_a_scalar_over_its_bound():
+    type_codec = codec("tankcar_msgs/msg/StepDone")
+    special = type_codec.specialize(
+        {"run_id": "r", "participant": "p"}, {"message": ""}, {"phase": 3, "status": 3}
+    )
+    assert special.decode(special.encode_fields(5, 3, 3, "", 1, 2)).status == 3
+    assert special.decode(special.encode_fields(5, 3, 4, "", 1, 2)) is None
+    assert special.decode(special.encode_fields(5, 4, 0, "", 1, 2)) is None

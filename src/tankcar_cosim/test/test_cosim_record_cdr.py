@@ -137,3 +137,8 @@ def test_a_sample_cut_inside_a_block_of_fixed_arrays_is_refused():
     data = record_encoder(type_name).encode(record)
     with pytest.raises(RecordDecodingError, match=r"TrackInput\.s: 65 elements exceed"):
         record_decoder(type_name).decode(data[: len(data) - 100])
+
+
+def test_a_clock_out_of_range_is_refused_naming_the_type():
+    with pytest.raises(RecordEncodingError, match="rosgraph_msgs/msg/Clock"):
+        record_encoder("rosgraph_msgs/msg/Clock").encode(Clock(t_ns=2**31 * 10**9))

@@ -721,23 +721,32 @@ class CdrCodec:
         self.static_struct: struct.Struct | None = namespace["static struct"]
 
     def specialize(
-        self, fixed: Mapping[str, Any], usual: Mapping[str, Any] | None = None
+        self,
+        fixed: Mapping[str, Any],
+        usual: Mapping[str, Any] | None = None,
+        bounds: Mapping[str, int | float] | None = None,
     ) -> SpecializedCodec:
         """A codec for the messages whose root fields ``fixed`` and ``usual`` (strings or
         scalars) have the given values: their bytes are folded into the generated structs, so
         a message whose other fields are all of fixed size is one ``struct.pack`` /
         ``unpack``. ``encode_fields`` takes every field but the ``fixed`` ones; given a
-        ``usual`` field with another value it encodes with the general codec."""
+        ``usual`` field with another value it encodes with the general codec. ``bounds``:
+        the largest value of scalar fields the specialized decoder accepts (it gives None
+        for a sample over them: e.g. an enumeration's largest constant)."""
         usual = dict(usual or {})
         constants = {**fixed, **usual}
-        unknown = set(constants) - {field.name for field in self.layout.fields}
+        bounds = dict(bounds or {})
+        unknown = (set(constants) | set(bounds)) - {field.name for field in self.layout.fields}
         if unknown:
             raise ValueError(f"{self.type_name} has no field {sorted(unknown)}")
-        source, namespace = self._generate(constants, set(fixed))
+        source, namespace = self._generate(constants, set(fixed), bounds)
         return SpecializedCodec(self, constants, source, namespace)
 
     def _generate(
-        self, constants: Mapping[str, Any], fixed: set[str] = frozenset()
+        self,
+        constants: Mapping[str, Any],
+        fixed: set[str] = frozenset(),
+        bounds: Mapping[str, int | float] | None = None,
     ) -> tuple[str, dict[str, Any]]:
         gen = _Generator(self._layouts, self.type_name)
         fields = self.layout.fields
@@ -746,6 +755,10 @@ class CdrCodec:
         encoder.root_fields(fields, constants)
         decoder = _Decoder(gen, self.factories)
         values = decoder.root_fields(fields, constants)
+        for index, field in enumerate(fields):
+            if field.name in (bounds or {}):
+                bound = gen.constant(bounds[field.name], "K")
+                decoder.checks.append(f"{values[index]} <= {bound}")
         decoder.flush()
         static_size = decoder.known.exact
         head = gen.constant(HEADER + encoder.prefix, "B")
