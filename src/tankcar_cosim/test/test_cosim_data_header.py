@@ -49,7 +49,7 @@ def test_the_stepped_types():
 def test_header_read_from_cdr_and_the_rest_independent_of_its_length(type_name):
     """read_data_header gives the record's run_id, sender, step, t_ns for every string
     length; the bytes after the header are the same whatever the strings (the header ends
-    8-aligned: the invariance run_payloads and cdr_layout rely on); a fixed-size type's
+    8-aligned: the invariance run_payloads and cdr.columns rely on); a fixed-size type's
     sample has the size fixed_sample_size predicts."""
     cls = RECORD_TYPES[type_name]
     encoder = record_encoder(type_name)
