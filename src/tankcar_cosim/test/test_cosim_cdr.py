@@ -359,3 +359,28 @@ def test_a_specialized_decoder_refuses_a_scalar_over_its_bound():
     assert special.decode(special.encode_fields(5, 3, 3, "", 1, 2)).status == 3
     assert special.decode(special.encode_fields(5, 3, 4, "", 1, 2)) is None
     assert special.decode(special.encode_fields(5, 4, 0, "", 1, 2)) is None
+
+
+def test_arrays_of_flat_messages_taken_as_numpy_arrays():
+    """A sequence of Point / Pose / ColorRGBA (messages of one primitive type) given as a
+    numpy array of shape (n, fields) gives the bytes of the same elements as messages."""
+    rng = np.random.default_rng(9)
+    marker_codec = codec("visualization_msgs/msg/Marker")
+    for count in (0, 1, 5):
+        value = random_message(marker_codec, marker_codec.type_name, rng)
+        points = rng.normal(size=(count, 3))
+        colors = rng.random((count, 4)).astype(np.float32)
+        point, color = (
+            marker_codec.factories[f"{t}"]
+            for t in ("geometry_msgs/msg/Point", "std_msgs/msg/ColorRGBA")
+        )
+        as_messages = value._replace(
+            points=[point(*map(float, p)) for p in points],
+            colors=[color(*map(float, c)) for c in colors],
+        )
+        as_arrays = value._replace(points=points, colors=colors)
+        assert marker_codec.encode(as_arrays) == marker_codec.encode(as_messages)
+    poses_codec = codec("geometry_msgs/msg/PoseArray")
+    value = random_message(poses_codec, poses_codec.type_name, rng)
+    with pytest.raises(CdrEncodingError, match="7 float64 per element"):
+        poses_codec.encode(value._replace(poses=np.zeros((2, 3))))

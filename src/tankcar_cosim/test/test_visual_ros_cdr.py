@@ -1,8 +1,9 @@
 """visual/ros_cdr against rclpy's serializer (the generated type support: rosidl + Fast CDR,
-not this code): for every standard type of the visual channel, random values give the bytes
-of ``serialize_message`` at every position that is not alignment padding (rclpy leaves
-padding uninitialized; ours is zero), the length rounded up to 4 bytes as a received sample
-is, and ``deserialize_message`` reads our bytes back to the same values."""
+not this code): for every standard type of the visual channel, random scene values give the
+bytes of ``serialize_message`` of the message rclpy builds from the same values, at every
+byte that is not an alignment gap (rclpy leaves gaps uninitialized; ours are zero), and
+``deserialize_message`` reads our bytes back to that message: so each function puts each
+value in its field. The hand-written MarkerArray fast path equals the generated codec."""
 
 from __future__ import annotations
 
@@ -31,17 +32,15 @@ from tankcar_cosim.visual import ros_cdr  # noqa: E402
 pytestmark = needs_workspace
 
 
-def assert_same_bytes(writer: ros_cdr.CdrWriter, ros_message) -> None:
-    """Same bytes as rclpy up to the end of the data (serialize_message may append a few
-    uninitialized bytes, tankcar_cosim.cdr.zero_padding), zero padding, 4-byte total, and
-    read back equal."""
-    ours = writer.finish()
+def assert_same_bytes(ours: bytes, ros_message) -> None:
+    """Our sample is rclpy's but for gap bytes (zero in ours), zero-padded to 4 bytes
+    (serialize_message may end a few bytes early or late), and reads back equal."""
     reference = serialize_message(ros_message)
     assert len(ours) % 4 == 0 and len(reference) >= len(ours) - 3
-    padding = set(writer.padding)
-    data = [i for i in range(min(len(ours), len(reference))) if i not in padding]
-    assert bytes(ours[i] for i in data) == bytes(reference[i] for i in data)
-    assert all(ours[i] == 0 for i in padding)
+    common = min(len(ours), len(reference))
+    pairs = zip(ours[:common], reference[:common], strict=True)
+    assert all(a == b or a == 0 for a, b in pairs)
+    assert not any(ours[common:])
     assert deserialize_message(ours, type(ros_message)) == ros_message
 
 
@@ -112,14 +111,11 @@ def test_marker_array_bytes_equal_rclpy():
     for _ in range(30):
         markers = [random_marker(rng) for _ in range(int(rng.integers(0, 4)))]
         stamp, frame_id = _stamp(rng), _text(rng)
-        writer = ros_cdr.marker_array(markers, stamp, frame_id, track_padding=True)
+        data = ros_cdr.marker_array(markers, stamp, frame_id)
         reference = MarkerArray(markers=[ros_marker(m, stamp, frame_id) for m in markers])
-        assert_same_bytes(writer, reference)
-        back = deserialize_message(writer.finish(), MarkerArray)
-        assert [m.ns for m in back.markers] == [m.ns for m in markers]
-        assert [m.text for m in back.markers] == [m.text for m in markers]
-        # the fast form (fixed tail) writes the same bytes as the field-by-field one
-        assert ros_cdr.marker_array(markers, stamp, frame_id).finish() == writer.finish()
+        assert_same_bytes(data, reference)
+        # the hand-written fast path writes what the generated codec writes
+        assert data == ros_cdr.encode_marker_array(markers, stamp, frame_id)
 
 
 def test_poses_wrench_and_arrays_equal_rclpy():
@@ -130,13 +126,13 @@ def test_poses_wrench_and_arrays_equal_rclpy():
         message = PoseStamped(pose=_ros_pose(position, orientation))
         _header(message, stamp, frame_id)
         assert_same_bytes(
-            ros_cdr.pose_stamped(stamp, frame_id, position, orientation, track_padding=True),
+            ros_cdr.pose_stamped(stamp, frame_id, position, orientation),
             message,
         )
         poses = [(rng.normal(size=3), rng.normal(size=4)) for _ in range(int(rng.integers(0, 4)))]
         message = PoseArray(poses=[_ros_pose(p, q) for p, q in poses])
         _header(message, stamp, frame_id)
-        assert_same_bytes(ros_cdr.pose_array(stamp, frame_id, poses, track_padding=True), message)
+        assert_same_bytes(ros_cdr.pose_array(stamp, frame_id, poses), message)
         message = TransformStamped(child_frame_id=_text(rng))
         _header(message, stamp, frame_id)
         t = message.transform
@@ -144,7 +140,7 @@ def test_poses_wrench_and_arrays_equal_rclpy():
         t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w = (float(v) for v in orientation)
         assert_same_bytes(
             ros_cdr.transform_stamped(
-                stamp, frame_id, message.child_frame_id, position, orientation, True
+                stamp, frame_id, message.child_frame_id, position, orientation
             ),
             message,
         )
@@ -153,25 +149,21 @@ def test_poses_wrench_and_arrays_equal_rclpy():
         _header(message, stamp, frame_id)
         message.wrench.force.x, message.wrench.force.y, message.wrench.force.z = force
         message.wrench.torque.x, message.wrench.torque.y, message.wrench.torque.z = torque
-        assert_same_bytes(
-            ros_cdr.wrench_stamped(stamp, frame_id, force, torque, track_padding=True), message
-        )
+        assert_same_bytes(ros_cdr.wrench_stamped(stamp, frame_id, force, torque), message)
         values = list(rng.normal(size=int(rng.integers(0, 9))))
         label = _text(rng)
         message = Float64MultiArray(data=values)
         message.layout.dim = [
             MultiArrayDimension(label=label, size=len(values), stride=len(values))
         ]
-        assert_same_bytes(ros_cdr.float64_multi_array(label, values, track_padding=True), message)
-        back = deserialize_message(
-            ros_cdr.float64_multi_array(label, values).finish(), Float64MultiArray
-        )
+        assert_same_bytes(ros_cdr.float64_multi_array(label, values), message)
+        back = deserialize_message(ros_cdr.float64_multi_array(label, values), Float64MultiArray)
         assert list(back.data) == values and back.layout.dim[0].label == label
 
 
 def test_stamps_floor_to_seconds_and_nanoseconds():
     """builtin_interfaces/Time: sec = floor(t / 1e9), nanosec = the rest."""
-    data = ros_cdr.pose_stamped(3_999_999_999, "world", (0, 0, 0), ros_cdr.IDENTITY).finish()
+    data = ros_cdr.pose_stamped(3_999_999_999, "world", (0, 0, 0), ros_cdr.IDENTITY)
     stamp = deserialize_message(data, PoseStamped).header.stamp
     assert (stamp.sec, stamp.nanosec) == (3, 999_999_999)
     assert math.isclose(deserialize_message(data, PoseStamped).pose.orientation.w, 1.0)

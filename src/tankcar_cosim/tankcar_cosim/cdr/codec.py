@@ -165,6 +165,26 @@ class _Generator:
             ) from None
 
 
+def _flat_primitive(gen: _Generator, type_name: str) -> tuple[str, int] | None:
+    """(primitive, count) when a message type is, flattened, ``count`` scalars of one
+    primitive type (no strings, arrays or mixed sizes); else None."""
+    primitives: list[str] = []
+
+    def walk(name: str) -> bool:
+        for field in gen.layout(name).fields:
+            if field.array or field.type == "string":
+                return False
+            if field.is_primitive:
+                primitives.append(field.type)
+            elif not walk(field.type):
+                return False
+        return True
+
+    if not walk(type_name) or not primitives or len(set(primitives)) != 1:
+        return None
+    return primitives[0], len(primitives)
+
+
 def _sequence_gap(known: _Knowledge, size: int) -> int | None:
     """The gap before a primitive sequence's first item (after its count: the offset is
     4-aligned, so items of up to 4 bytes need none); None when only known at run time."""
@@ -276,7 +296,17 @@ class _Encoder:
             self.primitive_array(field, expression, label)
             return
         items = self.gen.local("items")
+        self.flush()
         self.emit(f"{items} = {expression}")
+        flat = None if field.type == "string" else _flat_primitive(self.gen, field.type)
+        if flat is not None:  # elements of one primitive type: a numpy array is taken whole
+            self.emit(f"if isinstance({items}, np.ndarray):")
+            self.indent += 1
+            self.flat_array(field, items, flat, label)
+            self.indent -= 1
+            self.emit("else:")
+            self.indent += 1
+            self.known.forget()
         self.length_check(field, f"len({items})", label)
         if field.array == "sequence":
             self.count(f"len({items})")
@@ -292,7 +322,36 @@ class _Encoder:
         self.flush()
         self.emit("pass")
         self.indent -= 1
+        if flat is not None:
+            self.indent -= 1
         self.known.forget()
+
+    def flat_array(self, field: FieldLayout, items: str, flat: tuple[str, int], label: str) -> None:
+        """An array of messages whose fields are all of one primitive type (Point, Pose,
+        ColorRGBA...) given as a numpy array of shape (n, fields): its bytes at once, as the
+        elements' fields in order would be written (no gap can fall inside an element)."""
+        primitive, per_element = flat
+        size = PRIMITIVE_SIZES[primitive]
+        dtype = self.gen.constant(NUMPY_DTYPES[primitive], "D")
+        data, count = self.gen.local("a"), self.gen.local("count")
+        if primitive == "bool":
+            self.emit(f"{data} = np.asarray({items}, dtype=np.bool_).tobytes()")
+        else:
+            self.emit(f"{data} = np.ascontiguousarray({items}, dtype={dtype}).tobytes()")
+        self.emit(f"if len({data}) % {per_element * size}:")
+        self.emit(
+            f"    raise CdrEncodingError('{label}: a numpy array of {per_element} "
+            f"{primitive} per element is wanted')"
+        )
+        self.emit(f"{count} = len({data}) // {per_element * size}")
+        self.length_check(field, count, label)
+        if field.array == "sequence":
+            self.emit("buf += ZEROS[:(4 - len(buf)) & 3]")
+            self.emit(f"buf += U32.pack({count})")
+        if size > 1:
+            self.emit(f"if {data}:")
+            self.emit(f"    buf += ZEROS[:(4 - len(buf)) & {size - 1}]")
+        self.emit(f"buf += {data}")
 
     def length_check(self, field: FieldLayout, length: str, label: str) -> None:
         if field.array == "fixed":

@@ -258,7 +258,7 @@ def route_markers(centre_line: dict, stamp_ns: int) -> bytes:
     left, right = rail_lines(
         centre_line["x"], centre_line["y"], centre_line["heading"], centre_line["cant"]
     )
-    return ros_cdr.marker_array(_rail_markers(left, right), stamp_ns, WORLD_FRAME).finish()
+    return ros_cdr.marker_array(_rail_markers(left, right), stamp_ns, WORLD_FRAME)
 
 
 def wheel_ratios(wheel_rail) -> tuple[list[float], list[float]]:
@@ -438,16 +438,14 @@ def build_frame(
             ),
         )
     )
-    out.append((MARKERS_TOPIC, ros_cdr.marker_array(markers, stamp_ns, WORLD_FRAME).finish()))
+    out.append((MARKERS_TOPIC, ros_cdr.marker_array(markers, stamp_ns, WORLD_FRAME)))
     if state is not None:
         poses_list = list(zip(body_p.tolist(), body_q.tolist(), strict=True))
-        out.append(
-            (BODY_POSES_TOPIC, ros_cdr.pose_array(stamp_ns, WORLD_FRAME, poses_list).finish())
-        )
+        out.append((BODY_POSES_TOPIC, ros_cdr.pose_array(stamp_ns, WORLD_FRAME, poses_list)))
         out.append(
             (
                 CAR_BODY_POSE_TOPIC,
-                ros_cdr.pose_stamped(stamp_ns, WORLD_FRAME, *poses_list[0]).finish(),
+                ros_cdr.pose_stamped(stamp_ns, WORLD_FRAME, *poses_list[0]),
             )
         )
         for topic, child, origin in (
@@ -459,7 +457,7 @@ def build_frame(
                     topic,
                     ros_cdr.transform_stamped(
                         stamp_ns, WORLD_FRAME, child, origin, poses_list[0][1]
-                    ).finish(),
+                    ),
                 )
             )
     wrench = records.slosh_wrench
@@ -472,11 +470,11 @@ def build_frame(
                     TANK_FRAME,
                     (wrench.force_x, wrench.force_y, wrench.force_z),
                     (wrench.moment_x, wrench.moment_y, wrench.moment_z),
-                ).finish(),
+                ),
             )
         )
     if contacts is not None:
         unloading, y_over_q = wheel_ratios(contacts)
-        out.append((UNLOADING_TOPIC, ros_cdr.float64_multi_array(WHEEL_LABEL, unloading).finish()))
-        out.append((Y_OVER_Q_TOPIC, ros_cdr.float64_multi_array(WHEEL_LABEL, y_over_q).finish()))
+        out.append((UNLOADING_TOPIC, ros_cdr.float64_multi_array(WHEEL_LABEL, unloading)))
+        out.append((Y_OVER_Q_TOPIC, ros_cdr.float64_multi_array(WHEEL_LABEL, y_over_q)))
     return out
