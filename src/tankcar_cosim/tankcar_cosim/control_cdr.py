@@ -139,22 +139,21 @@ def _checked_done(fields):
     return fields
 
 
-def decode_step_command(data: bytes) -> StepCommandFields:
-    """The fields of a serialized tankcar_msgs/StepCommand."""
+def _decoded(type_codec, data: bytes):
     try:
-        fields = _COMMAND.decode(data)
+        return type_codec.decode(data)
     except CdrDecodingError as error:
         raise ControlCdrError(str(error)) from None
-    return _checked_command(fields)
+
+
+def decode_step_command(data: bytes) -> StepCommandFields:
+    """The fields of a serialized tankcar_msgs/StepCommand."""
+    return _checked_command(_decoded(_COMMAND, data))
 
 
 def decode_step_done(data: bytes) -> StepDoneFields:
     """The fields of a serialized tankcar_msgs/StepDone."""
-    try:
-        fields = _DONE.decode(data)
-    except CdrDecodingError as error:
-        raise ControlCdrError(str(error)) from None
-    return _checked_done(fields)
+    return _checked_done(_decoded(_DONE, data))
 
 
 class StepCommandDecoder:

@@ -208,20 +208,61 @@ def _check_supported(layouts: Mapping[str, MessageLayout]) -> None:
                 )
 
 
-class _Encoder:
-    """Generates ``encode(v)``: appends to ``buf`` (a bytearray starting with the header)."""
+class _SourceWriter:
+    """Lines of one generated function, the pending run of scalars (its struct format) and
+    what is known of the offset; ``RUNTIME_GAP`` is the statement that aligns the offset at
+    run time (``{mask}``: alignment - 1)."""
 
-    def __init__(self, gen: _Generator):
+    RUNTIME_GAP = ""
+    STATIC_GAP = ""  # the same for a gap known at build time ({gap} bytes)
+
+    def __init__(self, gen: _Generator, indent: int):
         self.gen = gen
         self.lines: list[str] = []
-        self.indent = 1
+        self.indent = indent
         self.known = _Knowledge()
-        self.run_format = ""  # pending scalar run: struct format and value expressions
-        self.run_values: list[str] = []
-        self.prefix = b""  # the bytes after the header that are constants (specialize)
+        self.run_format = ""  # pending scalar run: its struct format
 
     def emit(self, line: str) -> None:
         self.lines.append("    " * self.indent + line)
+
+    def flush(self) -> None:
+        raise NotImplementedError
+
+    def align(self, to: int) -> None:
+        gap = self.known.static_gap(to)
+        if gap is None:
+            self.flush()
+            self.emit(self.RUNTIME_GAP.format(mask=to - 1))
+            self.known.aligned(to)
+        elif gap:
+            self.run_format += f"{gap}x"
+            self.known.advance(gap)
+
+    def sequence_gap(self, nonempty: str, size: int) -> None:
+        """The gap before the first item of a primitive sequence (after its count), taken
+        only when ``nonempty`` (the count, or the items' bytes) is true; the knowledge of the
+        offset after the items."""
+        gap = _sequence_gap(self.known, size)
+        if gap is None:
+            self.emit(f"if {nonempty}:")
+            self.emit("    " + self.RUNTIME_GAP.format(mask=size - 1))
+        elif gap:
+            self.emit(f"if {nonempty}:")
+            self.emit("    " + self.STATIC_GAP.format(gap=gap))
+        _after_sequence(self.known, size, gap)
+
+
+class _Encoder(_SourceWriter):
+    """Generates ``encode(v)``: appends to ``buf`` (a bytearray starting with the header)."""
+
+    RUNTIME_GAP = "buf += ZEROS[:(4 - len(buf)) & {mask}]"
+    STATIC_GAP = "buf += ZEROS[:{gap}]"
+
+    def __init__(self, gen: _Generator):
+        super().__init__(gen, indent=1)
+        self.run_values: list[str] = []  # the pending run's value expressions
+        self.prefix = b""  # the bytes after the header that are constants (specialize)
 
     def flush(self) -> None:
         if not self.run_format:
@@ -232,16 +273,6 @@ class _Encoder:
         else:  # pad bytes only
             self.emit(f"buf += ZEROS[:{struct.calcsize('<' + self.run_format)}]")
         self.run_format, self.run_values = "", []
-
-    def align(self, to: int) -> None:
-        gap = self.known.static_gap(to)
-        if gap is None:
-            self.flush()
-            self.emit(f"buf += ZEROS[:(4 - len(buf)) & {to - 1}]")
-            self.known.aligned(to)
-        elif gap:
-            self.run_format += f"{gap}x"
-            self.known.advance(gap)
 
     def scalar(self, primitive: str, expression: str) -> None:
         size = PRIMITIVE_SIZES[primitive]
@@ -399,35 +430,24 @@ class _Encoder:
             return
         self.count(length)
         self.flush()
-        gap = _sequence_gap(self.known, size)
-        if gap is None:
-            self.emit(f"if {data}:")
-            self.emit(f"    buf += ZEROS[:(4 - len(buf)) & {size - 1}]")
-        elif gap:
-            self.emit(f"if {data}:")
-            self.emit(f"    buf += ZEROS[:{gap}]")
+        self.sequence_gap(data, size)
         self.emit(f"buf += {data}")
-        _after_sequence(self.known, size, gap)
 
 
-class _Decoder:
+class _Decoder(_SourceWriter):
     """Generates ``decode(data)``: reads ``data`` (bytes) from absolute offset ``o``; the body
     starts at 4 (alignment is relative to it)."""
 
+    RUNTIME_GAP = "o += (4 - o) & {mask}"
+    STATIC_GAP = "o += {gap}"
+
     def __init__(self, gen: _Generator, factories: Mapping[str, Callable]):
-        self.gen = gen
+        super().__init__(gen, indent=2)
         self.factories = factories
-        self.lines: list[str] = []
-        self.indent = 2
-        self.known = _Knowledge()
-        self.run_format = ""
-        self.run_names: list[str] = []
+        self.run_names: list[str] = []  # the pending run's local names
         self.checks: list[str] = []  # specialized decoders: the constants' conditions
         self._spans: list[tuple[int, int]] = []  # (start, size) of constant bytes to compare
         self._span_bytes: list[bytes] = []
-
-    def emit(self, line: str) -> None:
-        self.lines.append("    " * self.indent + line)
 
     def flush(self) -> None:
         if not self.run_format:
@@ -438,16 +458,6 @@ class _Decoder:
             self.emit(f"({', '.join(self.run_names)},) = {reader}.unpack_from(data, o)")
         self.emit(f"o += {size}")
         self.run_format, self.run_names = "", []
-
-    def align(self, to: int) -> None:
-        gap = self.known.static_gap(to)
-        if gap is None:
-            self.flush()
-            self.emit(f"o += (4 - o) & {to - 1}")
-            self.known.aligned(to)
-        elif gap:
-            self.run_format += f"{gap}x"
-            self.known.advance(gap)
 
     def scalar(self, primitive: str) -> str:
         size = PRIMITIVE_SIZES[primitive]
@@ -656,29 +666,26 @@ class _Decoder:
     def sequence(self, field: FieldLayout, label: str) -> str:
         size = PRIMITIVE_SIZES[field.type]
         count = self.count(field, label)
-        gap = _sequence_gap(self.known, size)
-        if gap is None:
-            self.emit(f"if {count}:")
-            self.emit(f"    o += (4 - o) & {size - 1}")
-        elif gap:
-            self.emit(f"if {count}:")
-            self.emit(f"    o += {gap}")
-        name = self._array_read(field.type, count, label)
-        _after_sequence(self.known, size, gap)
-        return name
+        self.sequence_gap(count, size)
+        return self._array_read(field.type, count, label)
 
 
 # The generated functions; the bodies come from _Encoder and _Decoder. Errors name the type
 # (and the field where the generated code checks it).
-_SOURCE = """\
+_ENCODE_FIELDS = """\
 def encode_fields({arguments}):
+{guard}\
     try:
 {encode_body}\
     except CdrEncodingError:
         raise
     except (struct.error, TypeError, ValueError, OverflowError, AttributeError) as error:
         raise CdrEncodingError(f"{label}: {{error}}") from None
+"""
 
+_SOURCE = (
+    _ENCODE_FIELDS
+    + """
 
 def encode(v):
     try:
@@ -705,23 +712,16 @@ def decode(data):
         raise CdrDecodingError(f"{label}: sample of {{n}} bytes ends inside the data")
     return {factory}({values})
 """
+)
 
 _FINISH = """\
         buf += ZEROS[: -len(buf) & 3]
         return bytes(buf)
 """
 
-_SPECIALIZED_SOURCE = """\
-def encode_fields({arguments}):
-    if {guard}:
-        return GENERAL({general})
-    try:
-{encode_body}\
-    except CdrEncodingError:
-        raise
-    except (struct.error, TypeError, ValueError, OverflowError, AttributeError) as error:
-        raise CdrEncodingError(f"{label}: {{error}}") from None
-
+_SPECIALIZED_SOURCE = (
+    _ENCODE_FIELDS
+    + """
 
 def decode(data):
     n = len(data)
@@ -737,6 +737,7 @@ def decode(data):
         return None
     return {factory}({values})
 """
+)
 
 
 def _default_factory(type_name: str, layout: MessageLayout) -> Callable:
@@ -859,17 +860,17 @@ class CdrCodec:
                 for name, value in constants.items()
                 if name not in fixed
             )
+            guard = f"    if {guards}:\n        return GENERAL({', '.join(general)})\n"
             source = _SPECIALIZED_SOURCE.format(
                 size_check=size_check,
-                guard=guards or "False",
-                general=", ".join(general),
+                guard=guard if guards else "",
                 header_check=header_check,
                 checks=" and ".join(decoder.span_checks() + decoder.checks) or "True",
                 **format_values,
             )
         else:
             unpack = "".join(f"        f_{field.name} = v.{field.name}\n" for field in fields)
-            source = _SOURCE.format(unpack=unpack, **format_values)
+            source = _SOURCE.format(unpack=unpack, guard="", **format_values)
         namespace = dict(gen.namespace)
         exec(compile(source, f"<cdr codec {self.type_name}>", "exec"), namespace)  # noqa: S102
         namespace["static struct"] = static_struct if not encoder.prefix else None
