@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from typing import Any
 
-from tankcar_cosim.bag import schema
 from tankcar_cosim.bag.writer import BagWriter, log_time_from_cdr
 from tankcar_cosim.log_epoch import SIM, EpochWriter
 from tankcar_cosim.messages import check_record
@@ -43,13 +42,7 @@ class BagSink:
     def write(self, topic: str, record: Any, latched: bool) -> None:
         type_name = record.ROS_TYPE
         if not self.writer.has_topic(topic):
-            self.writer.add_topic(
-                topic,
-                type_name,
-                schema.message_definition(type_name),
-                schema.type_hash(type_name),
-                bag_qos_for(topic),
-            )
+            self.writer.add_installed_topic(topic, type_name, bag_qos_for(topic))
         check_record(record, topic)
         data = record_encoder(type_name).encode(record)
         if type_name == "tankcar_msgs/msg/StepCommand":

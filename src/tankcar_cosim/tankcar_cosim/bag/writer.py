@@ -39,6 +39,7 @@ from typing import Any
 
 import yaml
 
+from tankcar_cosim.bag import schema
 from tankcar_cosim.bag.mcap_writer import ChunkedMcapWriter
 from tankcar_cosim.data_header import read_data_header
 from tankcar_cosim.messages import RECORD_TYPES, is_stepped_record
@@ -303,6 +304,20 @@ class BagWriter:
             "hash": type_hash,
         }
         self._refresh_metadata()
+
+    def add_installed_topic(
+        self, topic: str, type_name: str, qos_profiles: list[dict[str, Any]] | None = None
+    ) -> None:
+        """:meth:`add_topic` with the definition and type hash of the installed type
+        (:mod:`tankcar_cosim.bag.schema`): what the recorder, the in-process bag sink and
+        the visual channel write."""
+        self.add_topic(
+            topic,
+            type_name,
+            schema.message_definition(type_name),
+            schema.type_hash(type_name),
+            qos_profiles,
+        )
 
     def has_topic(self, topic: str) -> bool:
         return topic in self._channels

@@ -57,7 +57,6 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from tankcar_cosim.bag import schema
 from tankcar_cosim.bag.writer import STEPPED_TYPES, BagWriter, log_time_from_cdr
 from tankcar_cosim.control_cdr import StepCommandDecoder, StepDoneDecoder, StepDoneEncoder
 from tankcar_cosim.data_header import (
@@ -243,13 +242,7 @@ class Recorder(Node):
             self.stepped_offsets[topic] = offset
         if topic in self.subscriptions_by_topic:
             return
-        self.writer.add_topic(
-            topic,
-            type_name,
-            schema.message_definition(type_name),
-            schema.type_hash(type_name),
-            bag_qos_for(topic),
-        )
+        self.writer.add_installed_topic(topic, type_name, bag_qos_for(topic))
         callback = self._handler(topic, type_name)
         if self.executor_kind == "waitset":
             subscription = self.create_subscription(

@@ -36,7 +36,6 @@ import struct
 from collections.abc import Callable
 from importlib.metadata import entry_points
 
-from tankcar_cosim.bag import schema
 from tankcar_cosim.bag.writer import BagWriter, qos_profile
 from tankcar_cosim.data_header import read_data_header
 from tankcar_cosim.record_cdr import record_decoder
@@ -246,11 +245,6 @@ def visual_channel_id(writer: BagWriter, topic: str) -> int:
         type_name = (LATCHED_VISUAL_TOPICS if latched else VISUAL_TOPICS)[topic][0]
         # not published over DDS: the profile a plain rosbag2 writer would note
         durability = "transient_local" if latched else "volatile"
-        writer.add_topic(
-            topic,
-            type_name,
-            schema.message_definition(type_name),
-            schema.type_hash(type_name),
-            [qos_profile("reliable", durability, "keep_last", 1 if latched else 100)],
-        )
+        profile = qos_profile("reliable", durability, "keep_last", 1 if latched else 100)
+        writer.add_installed_topic(topic, type_name, [profile])
     return writer.channel_id(topic)
