@@ -12,6 +12,7 @@ Both need the built workspace (``. scripts/env.sh``) and run in their own ROS do
 
 from __future__ import annotations
 
+import argparse
 import os
 import statistics
 import subprocess
@@ -314,8 +315,37 @@ def measure_lockstep_step(
     return measured
 
 
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tankcar_cosim.ros.roundtrip [measure] [--count N]`` prints the raw round
+    trip's figures; ``... pong [--ros-args ...]`` is the pong process of that measurement."""
+    argv = sys.argv if argv is None else argv
+    parser = argparse.ArgumentParser(
+        prog="python -m tankcar_cosim.ros.roundtrip",
+        description="Two-process rclpy round trip of the lockstep benchmark (needs the "
+        "built workspace: . scripts/env.sh).",
+    )
+    parser.add_argument(
+        "mode",
+        nargs="?",
+        choices=("measure", "pong"),
+        default="measure",
+        help="measure: ping here, pong in a child process, print the figures (default); "
+        "pong: be the pong process (started by measure)",
+    )
+    parser.add_argument(
+        "--count", type=int, default=2000, help="round trips to measure (default 2000)"
+    )
+    # ROS arguments (--ros-args ...) belong to rclpy, not to this parser
+    ros_start = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    args = parser.parse_args(argv[1:ros_start])
+    if args.count < 1:
+        parser.error(f"--count must be at least 1, got {args.count}")
+    if args.mode == "pong":
+        return _pong_main(argv)
+    print(measure_raw_round_trip(count=args.count))
+    return 0
+
+
 if __name__ == "__main__":
-    if len(sys.argv) > 1 and sys.argv[1] == "pong":
-        sys.exit(_pong_main(sys.argv))
-    print(measure_raw_round_trip(count=int(sys.argv[1]) if len(sys.argv) > 1 else 2000))
+    sys.exit(main())
     _ = np  # numpy is imported for Signal defaults
