@@ -239,3 +239,33 @@ def test_bag_info_says_truncated_and_names_reindex(full_bag, tmp_path, capsys):
     assert bag_cli.main(["info", str(cut)]) == 0
     out = capsys.readouterr().out
     assert "TRUNCATED" not in out and "rebuilt by tankcar bag reindex: recovered" in out
+
+
+def test_reindex_of_a_split_bag_rewrites_the_cut_file_and_lists_every_file(full_bag, tmp_path):
+    """A bag of two files (as rosbag2 splits them: NAME_0.mcap, NAME_1.mcap), the second cut
+    in a chunk, no metadata.yaml: both are found as the reader finds them, the cut one is
+    rewritten, the complete one left as it is, and metadata.yaml lists both with their
+    counts; rosbags and our reader read the messages of both."""
+    split = tmp_path / "split"
+    split.mkdir()
+    data = (full_bag / "full_0.mcap").read_bytes()
+    (split / "split_0.mcap").write_bytes(data)
+    (split / "split_1.mcap").write_bytes(data[: len(data) // 2])
+    whole = ours(full_bag)
+    first_only = tmp_path / "first"
+    first_only.mkdir()
+    (first_only / "first_0.mcap").write_bytes(data[: len(data) // 2])
+    prefix = ours(first_only)
+    result = reindex(split)
+    assert [f.mcap_path.name for f in result.files] == ["split_0.mcap", "split_1.mcap"]
+    assert [f.rewritten for f in result.files] == [False, True]
+    assert [f.message_count for f in result.files] == [len(whole), len(prefix)]
+    assert (split / "split_0.mcap").read_bytes() == data
+    info = metadata(split)
+    assert info["relative_file_paths"] == ["split_0.mcap", "split_1.mcap"]
+    assert [f["message_count"] for f in info["files"]] == [len(whole), len(prefix)]
+    assert info["message_count"] == len(whole) + len(prefix)
+    assert "split_1.mcap" in info["custom_data"][REINDEX_KEY]
+    assert ours(split) == whole + prefix
+    assert sorted(rosbags_messages(split)) == sorted(whole + prefix)
+    assert not BagReader(split).truncated

@@ -3,7 +3,10 @@
 What rosbag2's ``ros2 bag reindex`` does (rebuild metadata.yaml from the storage files),
 plus what a killed MCAP writer needs: its file ends after the last complete chunk (or in
 the middle of the next one) and has no summary section nor footer, which some readers
-(rosbags) refuse. For the bag folder's MCAP file:
+(rosbags) refuse. The bag's files are found as the reader finds them
+(:func:`tankcar_cosim.bag.reader.bag_files`): in the order of metadata.yaml when it lists
+exactly the folder's ``.mcap`` files, else every ``.mcap`` file of the folder by name (a
+metadata.yaml that is damaged or out of date is what reindex replaces). For each file:
 
 - a complete file (it ends with a footer and the closing magic) is left as it is and only
   metadata.yaml is rebuilt from its messages;
@@ -19,7 +22,6 @@ The messages of the partial last chunk, if any, cannot be recovered (a chunk is 
 compressed block with a length and a CRC); how many bytes were dropped is reported. The
 rebuilt metadata.yaml says in ``custom_data`` (``tankcar.reindex``) that the file was
 recovered, when and what was lost, so that an analysis can say the run is incomplete.
-A bag of several MCAP files (tankcar writes one) is refused.
 """
 
 from __future__ import annotations
@@ -32,7 +34,13 @@ import yaml
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
-from tankcar_cosim.bag.reader import BagReadError, check_mcap_start, describe_read_error
+from tankcar_cosim.bag.reader import (
+    BagReadError,
+    bag_files,
+    check_mcap_start,
+    describe_read_error,
+    read_metadata,
+)
 from tankcar_cosim.bag.writer import BagWriter, bag_information, write_metadata_yaml
 
 #: custom_data key of a rebuilt metadata.yaml: what reindex found and did (the same key is
@@ -46,20 +54,20 @@ class ReindexError(ValueError):
 
 
 @dataclass(frozen=True)
-class ReindexResult:
+class FileResult:
+    """What reindex found in one MCAP file of the bag."""
+
     mcap_path: Path
     rewritten: bool  # the file had no footer and was rewritten from its complete chunks
     message_count: int
-    counts: dict[str, int]
-    first_log_time_ns: int | None
-    last_log_time_ns: int | None
     dropped_bytes: int  # bytes after the last complete record (a partial chunk)
     problem: str  # why the file was incomplete ("" when it was complete)
+    time_range: tuple[int, int] | None = None  # first and last log time
 
     def summary(self) -> str:
         span = ""
-        if self.last_log_time_ns is not None:
-            first, last = self.first_log_time_ns * 1e-9, self.last_log_time_ns * 1e-9
+        if self.time_range is not None:
+            first, last = self.time_range[0] * 1e-9, self.time_range[1] * 1e-9
             span = f", log time {first:.6f} .. {last:.6f} s"
         if not self.rewritten:
             return f"{self.mcap_path.name}: complete; {self.message_count} messages{span}"
@@ -68,6 +76,48 @@ class ReindexResult:
             f"{self.message_count} messages in complete chunks{span}; {self.dropped_bytes} "
             "byte(s) after the last complete chunk dropped"
         )
+
+
+@dataclass(frozen=True)
+class ReindexResult:
+    """What reindex found and did, per file (in the bag's order) and for the whole bag."""
+
+    files: tuple[FileResult, ...]
+    counts: dict[str, int]  # messages per topic, every file
+
+    @property
+    def mcap_path(self) -> Path:
+        """The bag's first (for a bag of one file: its only) MCAP file."""
+        return self.files[0].mcap_path
+
+    @property
+    def rewritten(self) -> bool:
+        return any(file.rewritten for file in self.files)
+
+    @property
+    def message_count(self) -> int:
+        return sum(file.message_count for file in self.files)
+
+    @property
+    def dropped_bytes(self) -> int:
+        return sum(file.dropped_bytes for file in self.files)
+
+    @property
+    def problem(self) -> str:
+        return "; ".join(f"{f.mcap_path.name}: {f.problem}" for f in self.files if f.problem)
+
+    @property
+    def first_log_time_ns(self) -> int | None:
+        times = [file.time_range[0] for file in self.files if file.time_range]
+        return min(times) if times else None
+
+    @property
+    def last_log_time_ns(self) -> int | None:
+        times = [file.time_range[1] for file in self.files if file.time_range]
+        return max(times) if times else None
+
+    def summary(self) -> str:
+        return "\n".join(file.summary() for file in self.files)
 
 
 class _CountingFile:
@@ -86,23 +136,24 @@ class _CountingFile:
         self._file.close()
 
 
-def _bag_file(folder: Path) -> Path:
+def _bag_files(folder: Path) -> list[Path]:
+    """The bag's MCAP files in reading order (module docstring), each checked to start as
+    an MCAP file."""
     if not folder.is_dir():
         raise ReindexError(f"{folder}: not a bag folder (give the folder, not a file)")
-    files = sorted(folder.glob("*.mcap"))
-    if not files:
-        raise ReindexError(f"bag folder {folder} holds no .mcap file")
-    if len(files) > 1:
-        names = ", ".join(f.name for f in files)
-        raise ReindexError(
-            f"bag folder {folder} holds {len(files)} MCAP files ({names}); "
-            "reindex handles one-file bags (what tankcar writes)"
-        )
+    present = set(folder.glob("*.mcap"))
     try:
-        check_mcap_start(files[0])
+        info = read_metadata(folder)
+        listed = bag_files(folder, info) if info is not None else []
+    except BagReadError:
+        listed = []  # a damaged metadata.yaml: rebuilt from the files
+    try:
+        files = listed if listed and set(listed) == present else bag_files(folder, None)
+        for file in files:
+            check_mcap_start(file)
     except BagReadError as error:
         raise ReindexError(str(error)) from None
-    return files[0]
+    return files
 
 
 def _scan(path: Path, on_record) -> tuple[bool, int, str]:
@@ -124,68 +175,91 @@ def _scan(path: Path, on_record) -> tuple[bool, int, str]:
 
 
 def reindex(folder: str | Path) -> ReindexResult:
-    """Rebuild ``folder``'s metadata.yaml, rewriting its MCAP file first if it has no footer."""
+    """Rebuild ``folder``'s metadata.yaml, rewriting first each MCAP file without footer."""
     folder = Path(folder)
-    path = _bag_file(folder)
-    size = path.stat().st_size
+    paths = _bag_files(folder)
     schemas: dict[int, Schema] = {}
-    topics: dict[str, dict] = {}  # topic -> {"type", "qos", "hash", "definition"}
-    channels: dict[int, Channel] = {}
+    topics: dict[str, dict] = {}  # topic -> {"type", "qos", "hash", "definition"}, every file
     counts: dict[str, int] = {}
-    times: list[int] = []
+    results: list[FileResult] = []
+    channels_of: dict[Path, dict[int, Channel]] = {}
+    for path in paths:
+        schemas.clear()  # schema and channel ids are those of one file
+        channels: dict[int, Channel] = channels_of.setdefault(path, {})
+        file_counts = [0]
+        times: list[int] = []
 
-    def note(record) -> None:
-        if isinstance(record, Schema):
-            schemas[record.id] = record
-        elif isinstance(record, Channel):
-            channels[record.id] = record
-            schema = schemas.get(record.schema_id)
-            if schema is None:
-                raise ReindexError(f"{path}: channel {record.topic} names an unknown schema")
-            try:
-                qos = yaml.safe_load(record.metadata.get("offered_qos_profiles", "")) or []
-            except yaml.YAMLError:
-                qos = []
-            topics.setdefault(
-                record.topic,
-                {
-                    "type": schema.name,
-                    "qos": qos,
-                    "hash": record.metadata.get("topic_type_hash", ""),
-                    "definition": schema.data.decode(errors="replace"),
-                },
+        def note(record, path=path, channels=channels, file_counts=file_counts, times=times):
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+                schema = schemas.get(record.schema_id)
+                if schema is None:
+                    raise ReindexError(f"{path}: channel {record.topic} names an unknown schema")
+                try:
+                    qos = yaml.safe_load(record.metadata.get("offered_qos_profiles", "")) or []
+                except yaml.YAMLError:
+                    qos = []
+                topics.setdefault(
+                    record.topic,
+                    {
+                        "type": schema.name,
+                        "qos": qos,
+                        "hash": record.metadata.get("topic_type_hash", ""),
+                        "definition": schema.data.decode(errors="replace"),
+                    },
+                )
+            elif isinstance(record, Message):
+                topic = channels[record.channel_id].topic
+                counts[topic] = counts.get(topic, 0) + 1
+                file_counts[0] += 1
+                if not times:
+                    times.extend((record.log_time, record.log_time))
+                else:
+                    times[0] = min(times[0], record.log_time)
+                    times[1] = max(times[1], record.log_time)
+
+        complete, end, problem = _scan(path, note)
+        results.append(
+            FileResult(
+                mcap_path=path,
+                rewritten=not complete,
+                message_count=file_counts[0],
+                dropped_bytes=0 if complete else path.stat().st_size - end,
+                problem=problem,
+                time_range=(times[0], times[1]) if times else None,
             )
-        elif isinstance(record, Message):
-            topic = channels[record.channel_id].topic
-            counts[topic] = counts.get(topic, 0) + 1
-            if not times:
-                times.extend((record.log_time, record.log_time))
-            else:
-                times[0] = min(times[0], record.log_time)
-                times[1] = max(times[1], record.log_time)
-
-    complete, end, problem = _scan(path, note)
-    time_range = (times[0], times[1]) if times else None
-    result = ReindexResult(
-        mcap_path=path,
-        rewritten=not complete,
-        message_count=sum(counts.values()),
-        counts={topic: counts.get(topic, 0) for topic in topics},
-        first_log_time_ns=time_range[0] if time_range else None,
-        last_log_time_ns=time_range[1] if time_range else None,
-        dropped_bytes=0 if complete else size - end,
-        problem=problem,
+        )
+    result = ReindexResult(tuple(results), {topic: counts.get(topic, 0) for topic in topics})
+    for file in results:
+        if file.rewritten:
+            _rewrite(folder, file, topics, channels_of[file.mcap_path])
+    if result.rewritten:
+        what = (
+            f"recovered from MCAP file(s) without summary ({result.problem}): "
+            f"{result.message_count} messages in complete chunks kept, {result.dropped_bytes} "
+            "byte(s) of partial chunks dropped; the writer was killed and the run may be cut"
+        )
+    else:
+        what = "metadata rebuilt from a complete MCAP file" + ("s" if len(results) > 1 else "")
+    first, last = result.first_log_time_ns, result.last_log_time_ns
+    information = bag_information(
+        topics,
+        counts,
+        (first, last) if first is not None else None,
+        paths[0].name,
+        custom_data={REINDEX_KEY: what},
+        files=[(f.mcap_path.name, f.message_count, f.time_range) for f in results],
     )
-    if complete:
-        custom = {REINDEX_KEY: "metadata rebuilt from a complete MCAP file"}
-        information = bag_information(topics, counts, time_range, path.name, custom_data=custom)
-        write_metadata_yaml(folder, information)
-        return result
-    _rewrite(folder, path, topics, channels, result)
+    write_metadata_yaml(folder, information)
     return result
 
 
-def _rewrite(folder: Path, path: Path, topics, channels, result: ReindexResult) -> None:
+def _rewrite(folder: Path, file: FileResult, topics, channels: dict[int, Channel]) -> None:
+    """Rewrite one file from its complete chunks (through a temporary folder, renamed over
+    the file: an interrupted reindex leaves the old file)."""
+    path = file.mcap_path
     temporary = folder / _TEMPORARY
     if temporary.exists():
         shutil.rmtree(temporary)  # left by an interrupted reindex
@@ -204,12 +278,6 @@ def _rewrite(folder: Path, path: Path, topics, channels, result: ReindexResult) 
     _scan(path, copy)
     for record in metadata_records:
         writer.add_metadata(record.name, record.metadata)
-    note = (
-        f"recovered from an MCAP file without summary ({result.problem}): "
-        f"{result.message_count} messages in complete chunks kept, {result.dropped_bytes} "
-        "byte(s) of a partial chunk dropped; the writer was killed and the run may be cut"
-    )
-    writer.close({REINDEX_KEY: note})
+    writer.close()
     writer.path.replace(path)
-    (temporary / "metadata.yaml").replace(folder / "metadata.yaml")
     shutil.rmtree(temporary)

@@ -33,7 +33,7 @@ from __future__ import annotations
 import os
 import struct
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -145,15 +145,20 @@ def bag_information(
     file_name: str,
     ros_distro: str = ROS_DISTRO,
     custom_data: Mapping[str, str] | None = None,
+    files: Sequence[tuple[str, int, tuple[int, int] | None]] | None = None,
 ) -> dict[str, Any]:
     """``rosbag2_bagfile_information`` as rosbag2 writes it into metadata.yaml.
 
     ``topics``: {topic: {"type", "qos" (list of profiles), "hash"}} in channel order;
     ``counts``: messages per topic; ``time_range``: (first, last) log time or None.
+    ``files``: for a bag of several files, (name, message count, time range) of each in
+    order (``file_name`` is then not used); default: one file ``file_name`` holding all.
     """
     start = time_range[0] if time_range else 0
     duration = time_range[1] - time_range[0] if time_range else 0
     count = sum(counts.get(topic, 0) for topic in topics)
+    if files is None:
+        files = [(file_name, count, time_range)]
     return {
         "version": BAG_FORMAT_VERSION,
         "storage_identifier": "mcap",
@@ -175,14 +180,15 @@ def bag_information(
         ],
         "compression_format": "",
         "compression_mode": "",
-        "relative_file_paths": [file_name],
+        "relative_file_paths": [name for name, _, _ in files],
         "files": [
             {
-                "path": file_name,
-                "starting_time": {"nanoseconds_since_epoch": start},
-                "duration": {"nanoseconds": duration},
-                "message_count": count,
+                "path": name,
+                "starting_time": {"nanoseconds_since_epoch": span[0] if span else 0},
+                "duration": {"nanoseconds": span[1] - span[0] if span else 0},
+                "message_count": file_count,
             }
+            for name, file_count, span in files
         ],
         "custom_data": dict(custom_data) if custom_data else None,
         "ros_distro": ros_distro,
