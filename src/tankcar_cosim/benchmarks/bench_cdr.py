@@ -7,7 +7,9 @@ rounds of ``--number`` calls, one thread). With ``--baseline-rev REV`` the hand-
 timed in the same run on the same records, with the ratio new / old and a check that both
 give the same bytes. Records: random values, run id and sender of 8 and 7 characters,
 arrays as in a run (5 sections, 2 modes), no reason/message in the control messages (the
-hot loop's case), and a StepDone with a message (the general path). Usage::
+hot loop's case), and a StepDone with a message (the general path). With a baseline, the
+fast-path decoders of both revisions are also timed in turn (``--rounds``, best of each),
+which a loaded machine resolves better than one timing after the other. Usage::
 
     . scripts/env.sh
     python src/tankcar_cosim/benchmarks/bench_cdr.py
@@ -94,6 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--baseline-rev", help="git revision of the hand-written codecs")
     parser.add_argument("--number", type=int, default=2000)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--rounds", type=int, default=30, help="interleaved rounds of the fast-path decoders"
+    )
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="bench_cdr_") as tmp:
         base = load_baseline(args.baseline_rev, Path(tmp)) if args.baseline_rev else None
@@ -173,7 +178,40 @@ def run(args, base) -> int:
         if name.startswith("_"):
             continue
         timed(name, cases[0][name], cases[1][name] if base else None)
+    if base:
+        interleaved(control, args.rounds)
     return 0
+
+
+def interleaved(control, rounds: int) -> None:
+    """The fast-path decoders of both revisions timed in turn, ``rounds`` times, best of
+    each: the coordinator's StepDones of 3 participants, a participant's StepCommand."""
+    done = [
+        control_cdr.encode_step_done("run-0001", name, 42, 1, 0, "", 5, 6)
+        for name in ("vehicle", "track", "cargo")
+    ]
+    command = control_cdr.encode_step_command("run-0001", 1, 42, 4, 5, "", 6)
+    calls = {}
+    for label, module in zip(("new", "old"), control, strict=True):
+        done_decoder, command_decoder = module.StepDoneDecoder(), module.StepCommandDecoder()
+        for data in done:
+            done_decoder.decode(data)
+        command_decoder.decode(command)
+
+        def decode_done(decoder=done_decoder):
+            for data in done:
+                decoder.decode(data)
+
+        calls[("StepDone x3", label)] = decode_done
+        calls[("StepCommand", label)] = lambda decoder=command_decoder: decoder.decode(command)
+    best = dict.fromkeys(calls, float("inf"))
+    for _ in range(rounds):
+        for key, call in calls.items():
+            best[key] = min(best[key], min(timeit.repeat(call, number=1000, repeat=3)) / 1000)
+    print(f"fast-path decoders interleaved ({rounds} rounds): us per call new old new/old")
+    for name in ("StepCommand", "StepDone x3"):
+        new, old = best[(name, "new")] * 1e6, best[(name, "old")] * 1e6
+        print(row(f"{name} decode", new, old))
 
 
 if __name__ == "__main__":

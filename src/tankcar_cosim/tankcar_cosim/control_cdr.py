@@ -159,54 +159,52 @@ def decode_step_done(data: bytes) -> StepDoneFields:
 class StepCommandDecoder:
     """:func:`decode_step_command` with a fast path for the commands of one run: once a
     command without ``reason`` has been read, a command of that run without reason is read
-    with one ``struct.unpack`` (every STEP)."""
+    with one ``struct.unpack`` (every STEP). ``decode`` is the generated function itself
+    (the general decoder is its fallback)."""
 
     def __init__(self):
         self._run_id: str | None = None
-        self._fast = None
+        self.decode = self._general
 
-    def decode(self, data: bytes) -> StepCommandFields:
-        if self._fast is not None:
-            fields = self._fast(data)
-            if fields is not None:
-                return fields
+    def _general(self, data: bytes) -> StepCommandFields:
         fields = decode_step_command(data)
         if not fields.reason and fields.run_id != self._run_id:
             self._run_id = fields.run_id
-            self._fast = _COMMAND.specialize(
+            special = _COMMAND.specialize(
                 {"run_id": fields.run_id}, {"reason": ""}, {"phase": PHASE_MAX}
-            ).decode
+            )
+            self.decode = special.decoder_with_fallback(self._general)
         return fields
 
 
 class StepDoneDecoder:
     """:func:`decode_step_done` with a fast path for the answers of known participants:
     once a StepDone without ``message`` has been read from a (run id, participant), such an
-    answer of theirs is read with one ``struct.unpack`` (every OK answer)."""
+    answer of theirs is read with one ``struct.unpack`` (every OK answer). Per sample size,
+    a chain of generated functions, one per known (run id, participant) of that size, each
+    falling back to the next and the last to the general decoder."""
 
     def __init__(self):
-        # (run id, participant) -> specialized decoder, the most recently learned last
-        self._known: dict[tuple[str, str], object] = {}
-        # sample size -> the decoders of that size (the run id and participant fix the size)
-        self._by_size: dict[int, list] = {}
+        # (run id, participant) -> (sample size, specialized codec), latest learned last
+        self._known: dict[tuple[str, str], tuple[int, object]] = {}
+        self._by_size: dict[int, object] = {}
 
     def decode(self, data: bytes) -> StepDoneFields:
-        for fast in self._by_size.get(len(data), ()):
-            fields = fast(data)
-            if fields is not None:
-                return fields
-        fields = decode_step_done(data)
-        if not fields.message and (fields.run_id, fields.participant) not in self._known:
-            self._learn(fields.run_id, fields.participant, len(data))
-        return fields
+        fast = self._by_size.get(len(data))
+        return fast(data) if fast is not None else self._general(data)
 
-    def _learn(self, run_id: str, participant: str, size: int) -> None:
-        fixed = {"run_id": run_id, "participant": participant}
-        bounds = {"phase": PHASE_MAX, "status": STATUS_MAX}
-        fast = _DONE.specialize(fixed, {"message": ""}, bounds).decode
-        self._known[(run_id, participant)] = (fast, size)
-        if len(self._known) > _LEARNED_MAX:
-            del self._known[next(iter(self._known))]
-        self._by_size = {}
-        for known_fast, known_size in self._known.values():
-            self._by_size.setdefault(known_size, []).append(known_fast)
+    def _general(self, data: bytes) -> StepDoneFields:
+        fields = decode_step_done(data)
+        key = (fields.run_id, fields.participant)
+        if not fields.message and key not in self._known:
+            fixed = {"run_id": fields.run_id, "participant": fields.participant}
+            bounds = {"phase": PHASE_MAX, "status": STATUS_MAX}
+            special = _DONE.specialize(fixed, {"message": ""}, bounds)
+            self._known[key] = (len(data), special)
+            if len(self._known) > _LEARNED_MAX:
+                del self._known[next(iter(self._known))]
+            self._by_size = {}
+            for size, known in self._known.values():  # the latest learned is tried first
+                chained = self._by_size.get(size, self._general)
+                self._by_size[size] = known.decoder_with_fallback(chained)
+        return fields

@@ -172,3 +172,20 @@ def test_the_done_decoder_fast_path_equals_the_general_decoder():
     corrupted[40] = 9  # the string now ends inside wall_time_ns, not at a NUL
     with pytest.raises(ControlCdrError):
         decoder.decode(bytes(corrupted))
+
+
+def test_fast_paths_of_several_participants_of_one_size_and_a_memoryview():
+    """Participants whose answers have the same size share a chain of fast paths (each
+    falls back to the next): every one decodes as the general decoder does, and so does a
+    memoryview of a known answer (read by the general path)."""
+    decoder = StepDoneDecoder()
+    samples = [encode_step_done("run", name, 3, 1, 0, "", 4, 5) for name in ("ab", "cd", "ef")]
+    assert len({len(sample) for sample in samples}) == 1
+    for _ in range(2):
+        for data in samples:
+            assert decoder.decode(data) == decode_step_done(data)
+        assert decoder.decode(memoryview(samples[0])) == decode_step_done(samples[0])
+    command_decoder = StepCommandDecoder()
+    command = encode_step_command("run", 1, 3, 4, 5, "", 6)
+    for _ in range(2):
+        assert command_decoder.decode(memoryview(command)) == decode_step_command(command)

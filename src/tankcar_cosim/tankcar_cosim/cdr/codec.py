@@ -31,6 +31,7 @@ from __future__ import annotations
 import collections
 import functools
 import keyword
+import re
 import struct
 from collections.abc import Callable, Mapping
 from typing import Any
@@ -740,6 +741,56 @@ def decode(data):
 )
 
 
+_FIXED_SPECIALIZED_SOURCE = (
+    _ENCODE_FIELDS
+    + """
+
+def decode(data):
+    try:
+        if {size_check}{header_check} or not ({span_checks}):
+            return None
+    except AttributeError:  # not bytes (a memoryview has no startswith): the general decoder
+        return None
+{decode_body}\
+    if {value_checks}:
+        return {factory}({values})
+    return None
+"""
+)
+
+
+def _decoder_with_fallback(source: str) -> str:
+    """The source of ``decoder_with_fallback(FALLBACK)``: the specialized ``decode`` of
+    ``source`` with each ``return None`` made ``return FALLBACK(data)``."""
+    decode = source[source.index("def decode(data):") :]
+    decode = decode.replace("return None", "return FALLBACK(data)")
+    decode = decode.replace("def decode(data):", "def decode_else(data):", 1)
+    inner = "".join(f"    {line}\n" if line else "\n" for line in decode.splitlines())
+    return f"\n\ndef decoder_with_fallback(FALLBACK):\n{inner}    return decode_else\n"
+
+
+_UNPACK_LINE = re.compile(r"^(\s*)(\(.*\) = S\d+\.unpack_from\(data), o\)$")
+_ADVANCE_LINE = re.compile(r"^\s*o \+= (\d+)$")
+
+
+def _fixed_offset_reads(lines: list[str]) -> str | None:
+    """The decoder's lines with literal offsets, when they are only struct reads and
+    constant advances (a specialized sample of one size); else None."""
+    offset, body = 4, []
+    for line in lines:
+        if line.strip() == "pass":
+            continue
+        advance = _ADVANCE_LINE.match(line)
+        if advance:
+            offset += int(advance[1])
+            continue
+        read = _UNPACK_LINE.match(line)
+        if read is None:
+            return None
+        body.append(f"    {read[2]}, {offset})\n")
+    return "".join(body)
+
+
 def _default_factory(type_name: str, layout: MessageLayout) -> Callable:
     names = [f.name + "_" if keyword.iskeyword(f.name) else f.name for f in layout.fields]
     return collections.namedtuple(type_name.rsplit("/", 1)[-1], names)
@@ -861,13 +912,21 @@ class CdrCodec:
                 if name not in fixed
             )
             guard = f"    if {guards}:\n        return GENERAL({', '.join(general)})\n"
-            source = _SPECIALIZED_SOURCE.format(
+            fixed_reads = _fixed_offset_reads(decoder.lines) if static_size is not None else None
+            if fixed_reads is not None:  # one size, fixed offsets: no offset bookkeeping
+                format_values["decode_body"] = fixed_reads
+                size_check = f"len(data) != {4 + static_size}"
+            template = _SPECIALIZED_SOURCE if fixed_reads is None else _FIXED_SPECIALIZED_SOURCE
+            source = template.format(
                 size_check=size_check,
                 guard=guard if guards else "",
                 header_check=header_check,
                 checks=" and ".join(decoder.span_checks() + decoder.checks) or "True",
+                span_checks=" and ".join(decoder.span_checks()) or "True",
+                value_checks=" and ".join(decoder.checks) or "True",
                 **format_values,
             )
+            source += _decoder_with_fallback(source)
         else:
             unpack = "".join(f"        f_{field.name} = v.{field.name}\n" for field in fields)
             source = _SOURCE.format(unpack=unpack, guard="", **format_values)
@@ -889,6 +948,12 @@ class SpecializedCodec:
         self.source = source
         self.encode_fields: Callable[..., bytes] = namespace["encode_fields"]
         self.decode: Callable[[bytes], Any | None] = namespace["decode"]
+        self._with_fallback = namespace["decoder_with_fallback"]
+
+    def decoder_with_fallback(self, fallback: Callable[[bytes], Any]) -> Callable[[bytes], Any]:
+        """:attr:`decode` that calls ``fallback(data)`` where it would give None, in the same
+        generated function (no call level more on the fast path)."""
+        return self._with_fallback(fallback)
 
 
 @functools.cache
