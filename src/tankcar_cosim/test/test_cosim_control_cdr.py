@@ -1,7 +1,9 @@
-"""control_cdr against rclpy's own serializer: the hand-built StepCommand, StepDone and
-Clock samples are byte-identical to ``serialize_message`` (alignment padding zeroed, as a
-publisher sends it: bag/cdr.py), and decoding gives back what ``deserialize_message``
-reads. The reference is the generated type support (rosidl + Fast CDR), not this code."""
+"""control_cdr: its functions pass the fields in the .msg order (StepCommand, StepDone and
+Clock samples equal ``serialize_message`` with the padding zeroed, as a publisher sends it,
+and decode to what ``deserialize_message`` reads; the reference is the generated type
+support, rosidl + Fast CDR), and the hot loop's specialized fast paths give exactly what the
+general codec gives, for every alignment case of the strings. The generated codec itself is
+checked for every type in test_cosim_cdr.py."""
 
 import itertools
 
@@ -9,7 +11,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
-from tankcar_cosim.bag.cdr import zero_padding
+from tankcar_cosim.cdr import zero_padding
 from tankcar_cosim.control_cdr import (
     ControlCdrError,
     StepCommandDecoder,
@@ -44,7 +46,7 @@ def _reference(message, type_name):
     return zero_padding(type_name, serialize_message(message))
 
 
-@pytest.mark.parametrize("run_id, reason", list(itertools.product(TEXTS, TEXTS[::3])))
+@pytest.mark.parametrize("run_id, reason", list(zip(TEXTS, TEXTS[::-1], strict=True)))
 def test_step_command_bytes_equal_rclpy(run_id, reason):
     for phase, (step, t_ns, dt_ns) in zip((0, 1, 2, 3), INTEGERS * 2, strict=False):
         message = StepCommand(
@@ -71,7 +73,9 @@ def test_step_command_bytes_equal_rclpy(run_id, reason):
         )
 
 
-@pytest.mark.parametrize("run_id, participant", list(itertools.product(TEXTS[::2], TEXTS)))
+@pytest.mark.parametrize(
+    "run_id, participant", list(zip(TEXTS, TEXTS[3:] + TEXTS[:3], strict=True))
+)
 def test_step_done_bytes_equal_rclpy(run_id, participant):
     for text, (step, wall, compute) in zip(TEXTS[::3], INTEGERS + INTEGERS[:1], strict=True):
         message = StepDone(
@@ -168,3 +172,20 @@ def test_the_done_decoder_fast_path_equals_the_general_decoder():
     corrupted[40] = 9  # the string now ends inside wall_time_ns, not at a NUL
     with pytest.raises(ControlCdrError):
         decoder.decode(bytes(corrupted))
+
+
+def test_fast_paths_of_several_participants_of_one_size_and_a_memoryview():
+    """Participants whose answers have the same size share a chain of fast paths (each
+    falls back to the next): every one decodes as the general decoder does, and so does a
+    memoryview of a known answer (read by the general path)."""
+    decoder = StepDoneDecoder()
+    samples = [encode_step_done("run", name, 3, 1, 0, "", 4, 5) for name in ("ab", "cd", "ef")]
+    assert len({len(sample) for sample in samples}) == 1
+    for _ in range(2):
+        for data in samples:
+            assert decoder.decode(data) == decode_step_done(data)
+        assert decoder.decode(memoryview(samples[0])) == decode_step_done(samples[0])
+    command_decoder = StepCommandDecoder()
+    command = encode_step_command("run", 1, 3, 4, 5, "", 6)
+    for _ in range(2):
+        assert command_decoder.decode(memoryview(command)) == decode_step_command(command)

@@ -1,7 +1,8 @@
 """record_cdr against rclpy's serializer: for every record type, the bytes built from the
 record equal ``serialize_message(to_ros(record))`` with the padding zeroed (what a
-publisher sends, bag/cdr.py). The reference is the generated type support (rosidl + Fast
-CDR), not this code; random records cover empty and odd-length sequences and strings."""
+publisher sends, tankcar_cosim.cdr.zero_padding). The reference is the generated type
+support (rosidl + Fast CDR), not this code; random records cover empty and odd-length
+sequences and strings."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ pytest.importorskip("rclpy")
 
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
-from tankcar_cosim.bag.cdr import zero_padding  # noqa: E402
+from tankcar_cosim.cdr import zero_padding  # noqa: E402
 from tankcar_cosim.messages import RECORD_TYPES, Clock, Signal, field_specs  # noqa: E402
 from tankcar_cosim.pytest_plugin import needs_workspace  # noqa: E402
 from tankcar_cosim.record_cdr import (  # noqa: E402
@@ -136,3 +137,8 @@ def test_a_sample_cut_inside_a_block_of_fixed_arrays_is_refused():
     data = record_encoder(type_name).encode(record)
     with pytest.raises(RecordDecodingError, match=r"TrackInput\.s: 65 elements exceed"):
         record_decoder(type_name).decode(data[: len(data) - 100])
+
+
+def test_a_clock_out_of_range_is_refused_naming_the_type():
+    with pytest.raises(RecordEncodingError, match="rosgraph_msgs/msg/Clock"):
+        record_encoder("rosgraph_msgs/msg/Clock").encode(Clock(t_ns=2**31 * 10**9))
