@@ -146,6 +146,29 @@ def test_saddle_node_speed_undefined_without_cycle_or_when_alive_at_the_end():
     assert limit_cycle_death_speed(t, 6e-3 * wave, speed, t0_s=1.0) is None
 
 
+def test_saddle_node_speed_undefined_for_a_kick_that_decays():
+    """The loaded car kicked at 40 m/s without starting a cycle: a 2.8 mm, 3 Hz response
+    decaying with a 0.4 s time constant (below a quarter of its peak about 0.6 s later) is no
+    limit cycle, so no critical speed; the same response with a 4 s time constant lives
+    ln(4) x 4 = 5.5 s above a quarter of its peak (> MIN_CYCLE_DURATION_S = 5 s) and is read
+    as a cycle dying at 40 - 0.2 x (t0 + 5.5 s) (within the window's lag)."""
+    from tankcar_analysis.sweeps.study_measures import (
+        MIN_CYCLE_DURATION_S,
+        limit_cycle_death_speed,
+    )
+
+    t = np.arange(0.0, 30.0, 0.002)
+    speed = 40.0 - 0.2 * t
+    t0 = 1.0
+    wave = np.sin(2 * np.pi * 3.0 * t)
+    fast = 2.8e-3 * np.exp(-np.maximum(t - t0, 0.0) / 0.4) * wave
+    assert limit_cycle_death_speed(t, fast, speed, t0_s=t0) is None
+    slow = 2.8e-3 * np.exp(-np.maximum(t - t0, 0.0) / 4.0) * wave
+    death = limit_cycle_death_speed(t, slow, speed, t0_s=t0)
+    assert MIN_CYCLE_DURATION_S < math.log(4.0) * 4.0
+    assert death == pytest.approx(40.0 - 0.2 * (t0 + math.log(4.0) * 4.0), abs=0.1)
+
+
 def test_dominant_frequency_of_a_sine():
     from tankcar_analysis.sweeps.study_measures import dominant_frequency_hz
 

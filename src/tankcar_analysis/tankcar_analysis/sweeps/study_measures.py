@@ -38,8 +38,18 @@ Registered measures:
   A falls below DEATH_FRACTION = 0.25 of the run's peak amplitude after t_0 (linear
   interpolation between samples), taken at the window's centre t* - W/2 (A lags the cycle by
   at most W: the error is at most W/2 times the deceleration, 0.05 m/s at 0.2 m/s^2).
-  Undefined (empty cell) when the car never hunts (peak below MIN_CYCLE_AMPLITUDE_M = 1 mm)
-  or still hunts at the end of the run (the critical speed is below the final speed).
+  Undefined (empty cell) when the car never hunts (peak below MIN_CYCLE_AMPLITUDE_M = 1 mm),
+  when the oscillation does not last MIN_CYCLE_DURATION_S = 5 s above that fraction (from the
+  first time A reaches it to the death: the response to the kick decayed, no limit cycle was
+  established at the start speed), or when the car still hunts at the end of the run (the
+  critical speed is below the final speed).
+  Decision (SPEC silent): a kick that does not start a limit cycle decays in the first
+  second or two (the loaded car kicked at 40 m/s: A below a quarter of its 2.5-2.8 mm peak
+  within about 1 s), while a cycle lives until the speed has fallen to the critical one; 5 s
+  is 1 m/s of the study's 0.2 m/s^2 deceleration. A cycle that dies within 1 m/s of the start
+  speed is therefore not told from a decaying kick (start the programme higher); a kick
+  response damped so lightly that it takes more than 5 s to fall to a quarter would be read
+  as a cycle.
   Decision (SPEC silent): a fraction of the peak rather than an absolute amplitude, because
   the flange-bounded amplitude depends on the car (empty: 6.3 mm, bounded by the flange
   clearance) while the death is a collapse from a few mm to the static offset (0.2 mm);
@@ -58,6 +68,7 @@ LATE_S = 2.0
 GROWTH_THRESHOLD = 0.5
 DEATH_FRACTION = 0.25
 MIN_CYCLE_AMPLITUDE_M = 1.0e-3
+MIN_CYCLE_DURATION_S = 5.0
 MIN_OSCILLATION_M = 1.0e-4
 LEADING_WHEELSET = 0
 
@@ -155,9 +166,11 @@ def limit_cycle_death_speed(
     window_s: float = 0.5,
     fraction: float = DEATH_FRACTION,
     min_cycle_amplitude_m: float = MIN_CYCLE_AMPLITUDE_M,
+    min_cycle_duration_s: float = MIN_CYCLE_DURATION_S,
 ) -> float | None:
     """Speed at which the hunting cycle dies in a slowly decelerating run (module docstring);
-    None if there is no cycle after t0 or it is still alive at the end."""
+    None if there is no cycle after t0 (peak below ``min_cycle_amplitude_m``, or above the
+    death threshold for less than ``min_cycle_duration_s``) or it is still alive at the end."""
     t_ns = np.round(np.asarray(t_s) * 1e9).astype(np.int64)
     amplitude = moving_amplitude(np.asarray(lateral_m, dtype=float), t_ns, window_s)
     after = (t_s >= t0_s + window_s) & np.isfinite(amplitude)
@@ -174,6 +187,8 @@ def limit_cycle_death_speed(
         return None
     a, b = amplitude[last], amplitude[last + 1]
     t_cross = t_s[last] + (t_s[last + 1] - t_s[last]) * (a - threshold) / (a - b)
+    if t_cross - t_s[alive[0]] < min_cycle_duration_s:
+        return None
     return float(np.interp(t_cross - 0.5 * window_s, t_s, speed_m_per_s))
 
 
