@@ -14,7 +14,9 @@ segment from 0 m and made the speed range start at 0. VehicleState fills the ste
 did not publish (the last step of a run). Steps that neither source has are dropped from the
 base; ``notes`` says how many. Optional series (car body roll and lateral displacement,
 lateral slosh force) are taken where their topic covers every base step, else left out with a
-note.
+note. A cargo coupled every N macro steps (multirate, docs/cosim.md) publishes SloshWrench at
+every N-th step only: its series are aligned by zero-order hold (each base step takes the
+newest wrench at or before it, the one the vehicle held), which is the coupling as it acted.
 ``run_end`` says whether the run ended normally, was aborted or was cut short (run_end.py); a
 run that did not end normally gets that as its first note.
 """
@@ -265,6 +267,29 @@ def _rows_for_steps(series: TopicSeries, steps: np.ndarray) -> np.ndarray | None
     return None
 
 
+def _hold_spacing(series: TopicSeries, steps: np.ndarray) -> int:
+    """N when ``series`` holds every N-th of the base ``steps`` (a participant coupled every
+    N macro steps, from index 0), else 1."""
+    if len(series) < 2 or steps.size < 2:
+        return 1
+    spacing = np.diff(series.step)
+    base = int(np.min(np.diff(steps)))
+    if base <= 0 or spacing[0] <= base or np.any(spacing != spacing[0]):
+        return 1
+    if spacing[0] % base or series.step[0] != steps[0]:
+        return 1
+    return int(spacing[0])
+
+
+def _held_rows(series: TopicSeries, steps: np.ndarray, spacing: int) -> np.ndarray | None:
+    """Row of ``series`` held at each step (the newest at or before it), or None when a step
+    is before the first row or further than ``spacing`` - 1 past the newest."""
+    rows = np.searchsorted(series.step, steps, side="right") - 1
+    if np.any(rows < 0) or np.any(steps - series.step[np.maximum(rows, 0)] >= spacing):
+        return None
+    return rows
+
+
 def load_run(bag_path: str | Path) -> RunData:
     """Read and align the series of one run from a bag (folder or .mcap file)."""
     source = str(bag_path)
@@ -309,7 +334,19 @@ def load_run(bag_path: str | Path) -> RunData:
                 f"{distance_source.topic} message and are left out"
             )
             steps = steps[common]
+    slosh_spacing = 1
     if SLOSH_WRENCH_TOPIC in series:
+        slosh_spacing = _hold_spacing(series[SLOSH_WRENCH_TOPIC], steps)
+    if slosh_spacing > 1:
+        # a cargo coupled coarser: held; steps after the last hold (a run cut) are left out
+        last_held = int(series[SLOSH_WRENCH_TOPIC].step[-1]) + slosh_spacing - 1
+        if steps[-1] > last_held:
+            notes.append(
+                f"the last {int(np.count_nonzero(steps > last_held))} step(s) are past the "
+                f"last held {SLOSH_WRENCH_TOPIC} message and are left out"
+            )
+            steps = steps[steps <= last_held]
+    elif SLOSH_WRENCH_TOPIC in series:
         # The cargo node's last wrench may be missing (run cut, or ended after the vehicle's
         # outputs): drop trailing steps rather than the whole slosh series.
         common = np.isin(steps, series[SLOSH_WRENCH_TOPIC].step)
@@ -327,10 +364,15 @@ def load_run(bag_path: str | Path) -> RunData:
         )
     base_rows = _rows_for_steps(wheel_rail, steps)
 
+    def rows_of(topic: str) -> np.ndarray | None:
+        if topic == SLOSH_WRENCH_TOPIC and slosh_spacing > 1:
+            return _held_rows(series[topic], steps, slosh_spacing)
+        return _rows_for_steps(series[topic], steps)
+
     def aligned(topic: str, name: str) -> np.ndarray | None:
         if topic not in series:
             return None
-        rows = _rows_for_steps(series[topic], steps)
+        rows = rows_of(topic)
         if rows is None:
             notes.append(f"{topic} does not cover every step: '{name}' left out")
             return None
@@ -339,7 +381,7 @@ def load_run(bag_path: str | Path) -> RunData:
     def aligned_columns(topic: str, names: tuple[str, ...], label: str) -> np.ndarray | None:
         if topic not in series:
             return None
-        rows = _rows_for_steps(series[topic], steps)
+        rows = rows_of(topic)
         if rows is None:
             notes.append(f"{topic} does not cover every step: '{label}' left out")
             return None

@@ -100,6 +100,7 @@ def write_run_bag(
     chunk_size: int = 1024 * 1024,
     end_command: str | None = None,
     vehicle_state_at_initialize: dict | None = None,
+    every_steps: dict[str, int] | None = None,
 ) -> Path:
     """Write ``run`` as a bag: layout "folder" (rosbag2: NAME/NAME_0.mcap + metadata.yaml) or
     "file" (a single NAME.mcap). Returns the path to hand to `load_run`.
@@ -115,8 +116,11 @@ def write_run_bag(
     e.g. ``{"distance": 0.0, "speed": 0.0}`` as the vehicle publishes it at INITIALIZE, before
     TrackInput(0) has placed it on the route. The TrackInput points carry the run's
     ``route_curvature`` and ``route_cant`` when the run has one row of them per sample.
+    every_steps: topic -> N, written only at the steps whose index is a multiple of N (a
+    participant coupled every N macro steps, docs/cosim.md "Multi-rate coupling").
     """
     skip = skip_last_steps or {}
+    every = every_steps or {}
     if end_command not in (None, "none") and end_command.partition(":")[0] not in ("END", "ABORT"):
         raise ValueError(f"end_command must be END, ABORT:<reason> or none, got {end_command!r}")
     path = Path(path)
@@ -203,7 +207,7 @@ def write_run_bag(
             writer.write_message(STEP_TOPIC, command_schema, message, log_time=step * step_ns)
 
         def wanted(topic: str, i: int) -> bool:
-            return i < n - skip.get(topic, 0)
+            return i < n - skip.get(topic, 0) and int(run.step[i]) % every.get(topic, 1) == 0
 
         if command_schema is not None:
             command(0, 0)  # INITIALIZE

@@ -245,6 +245,33 @@ def test_missing_steps_of_distance_source_are_left_out(tmp_path):
     assert any("1 step(s)" in note for note in loaded.notes)
 
 
+def test_slosh_wrench_of_a_cargo_coupled_every_5_steps_is_held(tmp_path):
+    """Multi-rate coupling (docs/cosim.md): SloshWrench at every 5th index only. Each step
+    takes the newest wrench at or before it (the one the vehicle held), nothing is left
+    out; the single-rate reading of the same run takes every step's own value."""
+    run = uniform_run(53)
+    run.slosh_lateral_force = 100.0 * np.arange(53, dtype=float)
+    bag = write_run_bag(tmp_path / "coarse", run, every_steps={"/tankcar/slosh_wrench": 5})
+    loaded = load_run(bag)
+    assert loaded.sample_count == 53
+    held = 100.0 * (np.arange(53) // 5 * 5)
+    np.testing.assert_array_equal(loaded.slosh_lateral_force, held)
+    np.testing.assert_array_equal(loaded.slosh_wrench[:, 1], held)
+    assert not any("slosh" in note for note in loaded.notes)
+    single = load_run(write_run_bag(tmp_path / "single", run))
+    np.testing.assert_array_equal(single.slosh_lateral_force, run.slosh_lateral_force)
+    # a run cut after the last held wrench: the steps past it are left out, with a note
+    cut = write_run_bag(
+        tmp_path / "cut",
+        run,
+        every_steps={"/tankcar/slosh_wrench": 5},
+        skip_last_steps={"/tankcar/slosh_wrench": 9},
+    )
+    loaded = load_run(cut)
+    assert loaded.sample_count == 45  # wrench indices 0..40: steps 0..44 held
+    assert any("past the last held /tankcar/slosh_wrench" in note for note in loaded.notes)
+
+
 def test_bad_bags_are_refused_with_a_clear_error(tmp_path):
     with pytest.raises(BagError, match="does not exist"):
         load_run(tmp_path / "nowhere")

@@ -66,6 +66,10 @@ def info_command(args: argparse.Namespace) -> int:
     print(f"  run_id:          {info.run_id}")
     print(f"  scenario:        {info.scenario_name}")
     print(f"  macro step:      {info.macro_step_ns} ns")
+    coupling = coupling_steps_of(info.scenario_yaml)
+    if coupling:
+        steps = ", ".join(f"{name} {step_ms:g} ms" for name, step_ms in coupling.items())
+        print(f"  coupling steps:  {steps}")
     end = f"{info.end_time_ns} ns" if info.end_time_ns else "set by the track"
     print(f"  planned end:     {end}")
     print(f"  seed:            {info.seed}")
@@ -73,6 +77,19 @@ def info_command(args: argparse.Namespace) -> int:
     print(f"  participants:    {', '.join(info.participant_names)}")
     print(f"  versions:        {', '.join(info.versions)}")
     return 0
+
+
+def coupling_steps_of(scenario_yaml: str) -> dict[str, float]:
+    """run.coupling_step_ms of the resolved scenario RunInfo carries ({} if none or not
+    readable: a bag of an older runtime, or a RunInfo written by hand)."""
+    import yaml
+
+    try:
+        document = yaml.safe_load(scenario_yaml or "") or {}
+        steps = (document.get("run") or {}).get("coupling_step_ms") or {}
+        return {str(name): float(value) for name, value in dict(steps).items()}
+    except (yaml.YAMLError, AttributeError, TypeError, ValueError):
+        return {}
 
 
 def reindex_command(args: argparse.Namespace) -> int:

@@ -3,9 +3,11 @@
 It is the reference a ROS run must match bit for bit, and the fast path for sweeps. It
 follows the lockstep protocol of docs/cosim.md without DDS: INITIALIZE (participants in
 dependency order), then steps k = 0..N-1 (participants in same-step dependency order,
-:mod:`tankcar_cosim.schedule`), then END (or ABORT on an error). Every record a ROS run
-would carry (RunInfo, StepCommand, /clock, data, StepDone) goes to an optional ``sink``
-(e.g. :class:`tankcar_cosim.inprocess_bag.BagSink`, which writes the same bag).
+:mod:`tankcar_cosim.schedule`; a participant with a coupling step of several macro steps
+only at the last step of each of its windows, :mod:`tankcar_cosim.multirate`), then END
+(or ABORT on an error). Every record a ROS run would carry (RunInfo, StepCommand, /clock,
+data, StepDone) goes to an optional ``sink`` (e.g.
+:class:`tankcar_cosim.inprocess_bag.BagSink`, which writes the same bag).
 
 No ROS import here.
 """
@@ -14,12 +16,19 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from tankcar_cosim.data_header import stamp
 from tankcar_cosim.messages import Clock, RunInfo, StepCommand, StepDone
+from tankcar_cosim.multirate import (
+    check_coarse_participant,
+    held_index,
+    is_stepped,
+    window_indices,
+    window_start,
+)
 from tankcar_cosim.participant import (
     Participant,
     Port,
@@ -81,6 +90,8 @@ class InProcessRunner:
     ``stop_requested()`` (optional) is asked before every step: a non-empty text (e.g.
     "SIGINT") ends the run with ABORT("run interrupted by <text> at step k") and
     :class:`RunInterruptedError`, so that a stopped run's bag ends like a ROS run's.
+    ``coupling_steps``: {participant name: N macro steps} for the participants coupled at
+    a coarser step (:mod:`tankcar_cosim.multirate`); the others are stepped every step.
     """
 
     def __init__(
@@ -94,6 +105,7 @@ class InProcessRunner:
         run_id: str = "in-process",
         keep_history: bool = False,
         stop_requested: Callable[[], str] | None = None,
+        coupling_steps: Mapping[str, int] | None = None,
     ):
         if int(macro_step_ns) <= 0:
             raise ValueError(f"macro_step_ns must be a positive integer, got {macro_step_ns}")
@@ -113,6 +125,25 @@ class InProcessRunner:
         self._latched = {
             port.topic for p in self.participants for port in p.outputs if port.latched
         }
+        self.coupling_steps = {p.name: 1 for p in self.participants}
+        for name, every in (coupling_steps or {}).items():
+            if name not in by_name:
+                raise ValueError(
+                    f"coupling_steps: no participant {name!r} (participants: {', '.join(by_name)})"
+                )
+            if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+                raise ValueError(
+                    f"coupling_steps: participant {name}: a whole number of macro steps >= 1, "
+                    f"got {every!r}"
+                )
+            check_coarse_participant(name, by_name[name].inputs, by_name[name].outputs, int(every))
+            self.coupling_steps[name] = int(every)
+        #: {topic: coupling step of its producer}: its consumers hold it in between
+        self._topic_every = {
+            port.topic: self.coupling_steps[p.name] for p in self.participants for port in p.outputs
+        }
+        # records a later step can still need: a window, or a held one (multirate)
+        self._keep = 2 * max(self.coupling_steps.values(), default=1)
         self._store: dict[str, dict[int, Any]] = {}
         self.history: dict[str, list[Any]] = {}
 
@@ -154,15 +185,26 @@ class InProcessRunner:
         )
 
     def _inputs(self, participant: Participant, k: int | None) -> dict[str, Any]:
-        """Inputs of a step (``k``) or of INITIALIZE (``k is None``)."""
+        """Inputs of a step (``k``) or of INITIALIZE (``k is None``: single records)."""
         inputs = {}
         for port in participant.inputs:
             if k is None and not port.needed_at_initialize:
                 continue
             if k is not None and port.latched:
                 continue
-            index = 0 if (k is None or port.latched) else k + port.offset
-            inputs[port.topic] = self._store[port.topic][index]
+            store = self._store[port.topic]
+            if k is None or port.latched:
+                inputs[port.topic] = store[0]
+                continue
+            producer_every = self._topic_every[port.topic]
+            if port.window:
+                every = self.coupling_steps[participant.name]
+                inputs[port.topic] = tuple(
+                    store[held_index(i, producer_every)]
+                    for i in window_indices(k, port.offset, every)
+                )
+            else:
+                inputs[port.topic] = store[held_index(k + port.offset, producer_every)]
         return inputs
 
     def _publish(self, participant: Participant, ports: dict[str, Port], outputs, k):
@@ -174,7 +216,7 @@ class InProcessRunner:
             index = 0 if ports[topic].latched else index_of[topic]
             store = self._store.setdefault(topic, {})
             store[index] = record
-            store.pop(index - 2, None)  # nothing needs an index older than k-1
+            store.pop(index - self._keep, None)  # older than any window or held record
             self._emit(topic, record)
 
     def _abort(self, name: str, step: int, phase: int, error: BaseException, t0: int):
@@ -219,13 +261,19 @@ class InProcessRunner:
             self._emit(CLOCK_TOPIC, Clock(t_ns=t_ns))
             enders = []
             for name in self.schedule.step_order:
+                every = self.coupling_steps[name]
+                if not is_stepped(k, every):
+                    continue
                 participant = self._by_name[name]
                 t0 = time.perf_counter_ns()
                 try:
                     ports = expected_outputs(participant, phase_initialize=False)
                     result = as_step_result(
                         participant.do_step(
-                            k, t_ns, self.macro_step_ns, self._inputs(participant, k)
+                            k,
+                            window_start(k, every) * self.macro_step_ns,
+                            every * self.macro_step_ns,
+                            self._inputs(participant, k),
                         )
                     )
                     self._publish(participant, ports, result.outputs, k)

@@ -56,7 +56,10 @@ class Port:
     ``type_name`` is the ROS type ('tankcar_msgs/msg/TankMotion'); ``offset`` is 0 or 1
     (see the module docstring); ``latched``: published once at INITIALIZE, transient local
     (CargoProperties), never stepped; ``at_initialize`` (inputs only): also needed at
-    INITIALIZE, with index 0 (a latched input is always needed at INITIALIZE).
+    INITIALIZE, with index 0 (a latched input is always needed at INITIALIZE); ``window``
+    (inputs only): the participant takes every record of its coupling window, as a tuple in
+    index order (:mod:`tankcar_cosim.multirate`; a 1-tuple when it is stepped every macro
+    step), instead of one record.
     """
 
     topic: str
@@ -64,6 +67,7 @@ class Port:
     offset: int = 0
     latched: bool = False
     at_initialize: bool = False
+    window: bool = False
 
     def __post_init__(self):
         if not self.topic.startswith("/"):
@@ -72,6 +76,8 @@ class Port:
             raise ConfigurationError(
                 f"port {self.topic}: offset must be 0 or 1, got {self.offset!r}"
             )
+        if self.window and self.latched:
+            raise ConfigurationError(f"port {self.topic}: a latched port has no window")
         record_class(self.type_name)  # refuse unknown types early
 
     @functools.cached_property
@@ -84,13 +90,16 @@ class Port:
 
     def describe(self) -> dict[str, Any]:
         """Plain description (JSON/YAML): what the READY announcement carries."""
-        return {
+        description = {
             "topic": self.topic,
             "type": self.type_name,
             "offset": self.offset,
             "latched": self.latched,
             "at_initialize": self.at_initialize,
         }
+        if self.window:  # only then: a single-rate port's READY text is unchanged
+            description["window"] = True
+        return description
 
     @classmethod
     def from_description(cls, description: Mapping[str, Any]) -> Port:
@@ -100,6 +109,7 @@ class Port:
             offset=int(description.get("offset", 0)),
             latched=bool(description.get("latched", False)),
             at_initialize=bool(description.get("at_initialize", False)),
+            window=bool(description.get("window", False)),
         )
 
 

@@ -49,6 +49,7 @@ from tankcar_cosim.domains import (
     choose_run_domain,
 )
 from tankcar_cosim.launch import ExecutableNotFoundError
+from tankcar_cosim.multirate import format_coupling_steps
 from tankcar_cosim.participant import ConfigurationError
 from tankcar_cosim.processes import ProcessGroupSet
 from tankcar_cosim.scenario import Scenario, ScenarioError, load_scenario
@@ -197,6 +198,7 @@ def run_in_process(scenario: Scenario, out: Path | None, quiet: bool = False) ->
             sink=sink,
             run_info=info,
             stop_requested=stop.requested,
+            coupling_steps=scenario.coupling_steps,
         ).run()
     except RunAbortedError as error:
         print(f"tankcar run: run aborted: {error}", file=sys.stderr)
@@ -214,7 +216,8 @@ def run_in_process(scenario: Scenario, out: Path | None, quiet: bool = False) ->
     if not quiet:
         print(
             f"tankcar run: {result.end_reason}: {result.steps} steps, {simulated:.3f} s simulated "
-            f"in {wall:.2f} s (real-time factor {simulated / wall if wall else 0:.2f})",
+            f"in {wall:.2f} s (real-time factor {simulated / wall if wall else 0:.2f}; "
+            f"{scenario.coupling_text()})",
             file=sys.stderr,
         )
     return EXIT_OK
@@ -281,6 +284,8 @@ def process_commands(
         "run_id": run_id,
         "abort_reason_file": str(workdir / ABORT_REASON_FILE),
     }
+    if scenario.coupling_steps:  # an empty list has no ROS type in a parameter file
+        coordinator_parameters["coupling_steps"] = format_coupling_steps(scenario.coupling_steps)
     commands = {
         "coordinator": [
             str(executable_path("tankcar_cosim", "coordinator")),
@@ -303,6 +308,7 @@ def process_commands(
             f"log_time_epoch:={scenario.run['log_time_epoch']}",
         ]
     senders = [f"{topic}={name}" for topic, name in producers_of(scenario).items()]
+    coupling = format_coupling_steps(scenario.coupling_steps)
     for entry in scenario.participants:
         parameters = dict(entry.parameters)
         if entry.executable == "participant_node":
@@ -328,6 +334,8 @@ def process_commands(
         if senders:
             parameters["data_senders"] = senders
         parameters["run_participants"] = [p.name for p in scenario.participants]
+        if coupling:  # multirate (an empty list has no ROS type: left out, as above)
+            parameters["coupling_steps"] = coupling
         command += ["--params-file", str(_params_file(workdir, entry.name, parameters))]
         commands[entry.name] = command
     return commands
@@ -534,7 +542,10 @@ def run_command(args: argparse.Namespace) -> int:
             resolved = out / "scenario.yaml"
             resolved.write_text(scenario.resolved_yaml())
             if not args.quiet:
-                print(f"tankcar run: {scenario.name} -> {out}", file=sys.stderr)
+                print(
+                    f"tankcar run: {scenario.name} -> {out} ({scenario.coupling_text()})",
+                    file=sys.stderr,
+                )
             if args.in_process:
                 return run_in_process(scenario, out, quiet=args.quiet)
             return run_processes(scenario, out, quiet=args.quiet, domain=domain)

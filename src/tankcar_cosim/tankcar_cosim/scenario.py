@@ -7,6 +7,9 @@ A scenario is one YAML mapping::
     description: free text
     run:                        # all keys optional
       macro_step_ms: 2          # 1e-6 .. 1000, a whole number of ns
+      coupling_step_ms:         # per participant: a whole multiple of the macro step
+        cargo: 10               #   (multirate, docs/cosim.md); default: the shipped cargo
+                                #   10 ms, every other participant the macro step
       end_time_s: 20            # 1e-6 .. 1e6, or omitted/null: a participant ends the run
       seed: 0                   # 0 .. 2**64-1, every random generator of the run
       start_timeout_s: 30       # 0.1 .. 3600
@@ -53,7 +56,14 @@ RUN_DEFAULTS: dict[str, Any] = {
     "recorder": True,
     "visual_rate_hz": 25.0,
     "log_time_epoch": "sim",
+    "coupling_step_ms": None,
 }
+#: The shipped cargo's default coupling step [ms] (docs/cosim.md "Multi-rate coupling": the
+#: coarsest step the SPEC 4.4 test of the crossover shows within 1 % of 1 ms). Rounded down
+#: to a whole number of macro steps, at least one.
+DEFAULT_CARGO_STEP_MS = 10.0
+#: The role (participant name or configuration section) the default applies to
+CARGO_ROLE = "cargo"
 #: Bounds of the run keys (inclusive; docs/cosim.md "Scenario format 1"). They refuse what
 #: cannot be meant before any process starts: a macro step beyond 1 s couples nothing this
 #: runtime models (the vehicle would sub-step for ever: 1e9 ms with its 0.1 ms sub-step is
@@ -126,6 +136,24 @@ class Scenario:
     @property
     def macro_step_ns(self) -> int:
         return round(self.run["macro_step_ms"] * 1_000_000)
+
+    @property
+    def coupling_steps(self) -> dict[str, int]:
+        """{participant name: N macro steps} of the participants coupled coarser (N > 1)."""
+        steps = {}
+        for name, step_ms in (self.run["coupling_step_ms"] or {}).items():
+            every = round(round(step_ms * 1_000_000) / self.macro_step_ns)
+            if every > 1:
+                steps[name] = every
+        return steps
+
+    def coupling_text(self) -> str:
+        """'macro step 2 ms, cargo every 10 ms' (the banner and END lines)."""
+        text = f"macro step {self.run['macro_step_ms']:g} ms"
+        for name, step_ms in (self.run["coupling_step_ms"] or {}).items():
+            if round(step_ms * 1_000_000) != self.macro_step_ns:
+                text += f", {name} every {step_ms:g} ms"
+        return text
 
     @property
     def end_time_ns(self) -> int | None:
@@ -284,6 +312,63 @@ def _validate_participant(path: Path, index: int, entry: Any) -> ParticipantEntr
     )
 
 
+def _shipped_cargo(entry: ParticipantEntry) -> bool:
+    shipped = DEFAULT_PARTICIPANTS[CARGO_ROLE]
+    return (
+        CARGO_ROLE in (entry.name, entry.config_section)
+        and entry.package == shipped["package"]
+        and entry.executable == shipped["executable"]
+        and entry.participant_class == shipped["class"]
+    )
+
+
+def _validate_coupling_steps(
+    path: Path, run: dict[str, Any], given: Any, participants: list[ParticipantEntry]
+) -> dict[str, float]:
+    """run.coupling_step_ms: {participant: ms}, each a whole multiple (>= 1) of the macro
+    step; the shipped cargo defaults to DEFAULT_CARGO_STEP_MS (rounded down to a multiple)."""
+    key = "run.coupling_step_ms"
+    if given is None:
+        given = {}
+    if not isinstance(given, dict):
+        raise _fail(path, key, f"must be a mapping participant: step [ms], got {given!r}")
+    names = [p.name for p in participants]
+    macro_ns = round(run["macro_step_ms"] * 1_000_000)
+    steps: dict[str, float] = {}
+    for entry in participants:
+        if _shipped_cargo(entry) and entry.name not in given:
+            every = max(1, math.floor(DEFAULT_CARGO_STEP_MS * 1_000_000 / macro_ns + 1e-9))
+            steps[entry.name] = every * macro_ns / 1_000_000
+    for name, value in given.items():
+        where = f"{key}.{name}"
+        if name not in names:
+            raise _fail(path, where, f"no participant '{name}' (participants: {', '.join(names)})")
+        step_ms = _number(path, where, value)
+        low, high = RUN_BOUNDS["macro_step_ms"]
+        if not low <= step_ms <= high:
+            raise _fail(path, where, f"must be in [{low:g}, {high:g}] ms, got {value!r}")
+        every = step_ms * 1_000_000 / macro_ns
+        if abs(every - round(every)) > 1e-6 or round(every) < 1:
+            raise _fail(
+                path,
+                where,
+                f"must be a whole multiple of run.macro_step_ms ({run['macro_step_ms']:g} ms), "
+                f"got {value!r}",
+            )
+        steps[name] = float(step_ms)
+    required = [p.name for p in participants if p.required]
+    if required and all(
+        round(steps.get(n, run["macro_step_ms"]) * 1e6) > macro_ns for n in required
+    ):
+        raise _fail(
+            path,
+            key,
+            "at least one required participant must be coupled at the macro step (the macro "
+            "step is the finest coupling step)",
+        )
+    return steps
+
+
 def validate(document: Any, path: Path) -> Scenario:
     if not isinstance(document, dict):
         raise ScenarioError(f"{path}: a scenario must be a YAML mapping")
@@ -337,6 +422,9 @@ def validate(document: Any, path: Path) -> Scenario:
             raise _fail(path, section, "a domain section must be a mapping")
     if not any(p.required for p in participants):
         raise _fail(path, "participants", "at least one participant must be required")
+    run["coupling_step_ms"] = _validate_coupling_steps(
+        path, run, run["coupling_step_ms"], participants
+    )
     resolved = copy.deepcopy(document)
     resolved["run"] = run
     return Scenario(path=path, document=resolved, name=name, run=run, participants=participants)

@@ -137,12 +137,20 @@ def wait_or_dump(process: subprocess.Popen, timeout_s: float) -> int:
 
 @pytest.fixture(scope="module")
 def oscillator_bags(tmp_path_factory):
-    """Two ROS runs and one in-process run of the oscillator (0.4 s, 200 steps)."""
+    """Two ROS runs and one in-process run of the oscillator (0.4 s, 200 steps), and one
+    of each with the spring coupled every 5 macro steps (multi-rate, docs/cosim.md)."""
     from tankcar_cosim.testing import release_domain_id, unique_domain_id
 
     root = tmp_path_factory.mktemp("oscillator")
     bags = {}
-    for label, extra in (("ros_a", []), ("ros_b", []), ("in_process", ["--in-process"])):
+    multirate = ["--set", "run.coupling_step_ms.spring=10"]
+    for label, extra in (
+        ("ros_a", []),
+        ("ros_b", []),
+        ("in_process", ["--in-process"]),
+        ("ros_multirate", multirate),
+        ("in_process_multirate", [*multirate, "--in-process"]),
+    ):
         domain = unique_domain_id()
         previous = os.environ.get("ROS_DOMAIN_ID")
         os.environ["ROS_DOMAIN_ID"] = str(domain)
@@ -177,6 +185,34 @@ def test_ros_run_equals_in_process_run_bit_for_bit(oscillator_bags):
     for topic in DATA_TOPICS:
         assert payloads(ros, topic) == payloads(local, topic), topic
         assert log_times(ros, topic) == log_times(local, topic)
+
+
+def test_multirate_ros_run_equals_in_process_run_bit_for_bit(oscillator_bags):
+    """SPEC 4.3/4.4 at a coarse coupling step: the spring stepped every 5 macro steps gives
+    the same bag over DDS as in one process (data payloads and log times, and the same
+    StepDones: the spring's at k = 4, 9, ... only), and the force every 5th index."""
+    ros, local = oscillator_bags["ros_multirate"], oscillator_bags["in_process_multirate"]
+    for topic in DATA_TOPICS:
+        assert payloads(ros, topic) == payloads(local, topic), topic
+        assert log_times(ros, topic) == log_times(local, topic)
+    forces = BagReader(ros).records(SPRING_FORCE)
+    assert [r.step for r in forces] == list(range(0, 201, 5))
+    assert [r.step for r in BagReader(ros).records(MASS_STATE)] == list(range(201))
+    strip = lambda r: (r.participant, r.step, r.phase, r.status)  # noqa: E731
+    dones = [
+        sorted(
+            strip(r)
+            for r in BagReader(x).records("/tankcar/step_done")
+            if r.status != r.STATUS_READY and r.participant != "recorder"
+        )
+        for x in (ros, local)
+    ]
+    assert dones[0] == dones[1]
+    spring_steps = [d[1] for d in dones[0] if d[0] == "spring" and d[2] == 1]
+    assert spring_steps == list(range(4, 200, 5))
+    assert "spring: 10.0" in BagReader(ros).run_info().scenario_yaml
+    # the single-rate run differs (the coupling step acts): not the same bag
+    assert payloads(ros, MASS_STATE) != payloads(oscillator_bags["ros_a"], MASS_STATE)
 
 
 def test_two_ros_runs_give_identical_payloads(oscillator_bags):

@@ -6,9 +6,15 @@ in-process runner wraps :class:`SloshParticipant` (dotted path
 executable ``slosh_node`` (``tankcar_slosh.slosh_node``) runs it through the adapter.
 
 Ports (SPEC 4.2, 4.3):
-- input ``/tankcar/tank_motion`` (TankMotion), offset 1: during step k the cargo needs
-  TankMotion(k+1), which the vehicle produces in the same step (the vehicle steps first);
-  TankMotion(k) is the one kept from the previous step;
+- input ``/tankcar/tank_motion`` (TankMotion), offset 1, a window input
+  (:mod:`tankcar_cosim.multirate`): during step k the cargo needs TankMotion(k+1), which the
+  vehicle produces in the same step (the vehicle steps first); TankMotion(k) is the one kept
+  from the previous step. Coupled every N macro steps (``run.coupling_step_ms``), it gets
+  the N motions TankMotion(k+2-N) .. TankMotion(k+1) of its window and advances over each
+  macro step in turn: the first-order-hold discretization is exact for input linear between
+  the samples (:mod:`tankcar_slosh.discretization`), so the liquid's state at the end of a
+  window is the one of the single-rate run, bit for bit, given the same motions; only the
+  vehicle's hold of the wrench over the window differs;
 - output ``/tankcar/slosh_wrench`` (SloshWrench), offset 1: SloshWrench(0) at INITIALIZE,
   SloshWrench(k+1) during step k;
 - output ``/tankcar/cargo_properties`` (CargoProperties), latched, at INITIALIZE.
@@ -133,7 +139,7 @@ class SloshParticipant(Participant):
 
     name = "cargo"
     parameters = _parameter_specs()
-    inputs = (Port(TANK_MOTION_TOPIC, TANK_MOTION_TYPE, offset=1),)
+    inputs = (Port(TANK_MOTION_TOPIC, TANK_MOTION_TYPE, offset=1, window=True),)
     outputs = (
         Port(SLOSH_WRENCH_TOPIC, SLOSH_WRENCH_TYPE, offset=1),
         Port(CARGO_PROPERTIES_TOPIC, CARGO_PROPERTIES_TYPE, latched=True),
@@ -180,10 +186,24 @@ class SloshParticipant(Participant):
         }
 
     def do_step(self, k: int, t_ns: int, dt_ns: int, inputs: Mapping[str, Any]) -> dict[str, Any]:
-        motion = inputs[TANK_MOTION_TOPIC]
+        """Advance over the window [t_ns, t_ns + dt_ns] macro step by macro step with its
+        motions (one record, as a caller outside the runtime may pass, is a window of one)."""
+        motions = inputs[TANK_MOTION_TOPIC]
+        if isinstance(motions, TankMotion):
+            motions = (motions,)
         if self._previous is None:
-            self._previous = replace(motion, step=k, t_ns=t_ns)
+            # equilibrium with the first motion, put at the window's start (index and time),
+            # as at a single rate
+            start = k + 1 - len(motions)
+            self._previous = replace(motions[0], step=start, t_ns=t_ns)
             self.cargo.initialize(self._previous)
-        wrench = self.cargo.step(dt_ns * 1e-9, self._previous, motion)
-        self._previous = motion
+        if dt_ns % len(motions):
+            raise ValueError(
+                f"participant {self.name}: window of {dt_ns} ns is not a whole number of "
+                f"{len(motions)} macro steps"
+            )
+        step_s = dt_ns // len(motions) * 1e-9
+        for motion in motions:
+            wrench = self.cargo.step(step_s, self._previous, motion)
+            self._previous = motion
         return {SLOSH_WRENCH_TOPIC: wrench}

@@ -134,3 +134,42 @@ def test_nan_motion_aborts_the_step_naming_the_field():
 def test_unknown_scenario_section_keys_are_refused():
     with pytest.raises(ConfigurationError, match="fill_percent"):
         create_participant(SloshParticipant, "cargo", {"fill_percent": 60}, {})
+
+
+def test_window_of_motions_gives_the_single_rate_wrench_bit_for_bit():
+    """Multi-rate coupling (docs/cosim.md): a cargo stepped every N = 5 macro steps with the
+    window's 5 motions ends each window in the state of the cargo stepped every macro step
+    (the first-order-hold transition is exact for input linear between samples, and the
+    window is advanced sample by sample): its wrench at index 5j is the same, bit for bit."""
+    dt_ns = 2_000_000
+    count = 201
+    t = np.arange(count) * dt_ns * 1e-9
+    records = _records(
+        motion_series(
+            dt_ns * 1e-9,
+            count,
+            lateral_acceleration=0.3 * np.sin(5 * t),
+            roll=0.02 * np.sin(3 * t),
+            yaw_acceleration=0.1 * np.cos(4 * t),
+        )
+    )
+    single = create_participant(SloshParticipant, "cargo", {}, {"fill_ratio": 0.6})
+    coarse = create_participant(SloshParticipant, "cargo", {}, {"fill_ratio": 0.6})
+    single.initialize(0, {})
+    coarse.initialize(0, {})
+    every = 5
+    reference = {}
+    for k in range(count - 1):
+        out = single.do_step(k, k * dt_ns, dt_ns, {TANK_MOTION_TOPIC: (records[k + 1],)})
+        reference[k + 1] = out[SLOSH_WRENCH_TOPIC]
+    compared = 0
+    for k in range(every - 1, count - 1, every):
+        window = tuple(records[k + 2 - every : k + 2])
+        out = coarse.do_step(k, (k + 1 - every) * dt_ns, every * dt_ns, {TANK_MOTION_TOPIC: window})
+        wrench, expected = out[SLOSH_WRENCH_TOPIC], reference[k + 1]
+        assert wrench.step == k + 1
+        assert wrench.force_y == expected.force_y and wrench.moment_x == expected.moment_x
+        assert np.array_equal(wrench.modal_amplitude, expected.modal_amplitude)
+        compared += 1
+    assert compared == 40
+    assert np.abs(reference[count - 1].force_y) > 0  # the motion moved the liquid

@@ -9,6 +9,12 @@ Holding F over the step makes the coupled solution first-order accurate in the m
 step (explicit coupling: local error O(dt^2), global O(dt)); :func:`closed_form` is the
 exact solution of the monolithic system it converges to (docs/cosim.md, "Example").
 
+Multi-rate (docs/cosim.md, "Multi-rate coupling"): the spring's input is a window input, so
+it may be coupled every N macro steps (``run.coupling_step_ms.spring``); it then returns
+the force of the window's last state, which the mass holds for N macro steps. The mass
+integrates exactly under a constant force, so that run equals, at every N-th step, the
+single-rate run at a macro step N times longer (a test checks it).
+
 Topics: /tankcar/example/mass_state (Signal: position [m], velocity [m/s]; offset 1) and
 /tankcar/example/spring_force (Signal: force [N]; offset 1).
 """
@@ -89,7 +95,7 @@ class SpringDamper(Participant):
         ParameterSpec("stiffness", 4.0 * math.pi**2, float, "spring stiffness k [N/m]"),
         ParameterSpec("damping", 0.4, float, "damping coefficient c [N s/m]"),
     )
-    inputs = (Port(MASS_STATE, SIGNAL, offset=1, at_initialize=True),)
+    inputs = (Port(MASS_STATE, SIGNAL, offset=1, at_initialize=True, window=True),)
     outputs = (Port(SPRING_FORCE, SIGNAL, offset=1),)
 
     def configure(self, config):
@@ -111,7 +117,7 @@ class SpringDamper(Participant):
         return self._force(inputs[MASS_STATE])
 
     def do_step(self, k, t_ns, dt_ns, inputs):
-        return self._force(inputs[MASS_STATE])
+        return self._force(inputs[MASS_STATE][-1])  # a window: its last state
 
 
 def closed_form(

@@ -9,7 +9,9 @@ Protocol (SPEC 4.3, docs/cosim.md "Protocol"):
 2. publish RunInfo (transient local) and StepCommand(INITIALIZE, 0); wait for StepDone(OK)
    of every required participant;
 3. for k = 0, 1, ...: publish StepCommand(STEP, k) and /clock(t_k = k dt, integer ns),
-   wait for StepDone(k) of every required participant (and, so that the recorder never
+   wait for StepDone(k) of every required participant stepped at k (one coupled every N
+   macro steps, parameter ``coupling_steps``: at k = jN - 1 only, :mod:`tankcar_cosim.multirate`;
+   its READY must announce the same N) (and, so that the recorder never
    falls behind by more than ``recorder_window`` steps, its acknowledgement of k - window);
 4. after step N-1 (N = ceil(end_time / dt)) or a StepDone(END): wait for the recorder to
    acknowledge every step, publish StepCommand(END, N); else, on StepDone(ERROR), a step
@@ -50,6 +52,7 @@ from tankcar_cosim.control_cdr import (
 from tankcar_cosim.dropped_messages import FOREIGN, MALFORMED, OUT_OF_SEQUENCE, DroppedMessages
 from tankcar_cosim.messages import StepCommand as CommandRecord
 from tankcar_cosim.messages import StepDone as DoneRecord
+from tankcar_cosim.multirate import is_stepped, parse_coupling_steps
 from tankcar_cosim.participant import ConfigurationError, ParameterSpec, Port
 from tankcar_cosim.ros.lockstep_node import check_topic_names
 from tankcar_cosim.ros.qos import CLOCK_QOS, LOOP_QOS
@@ -118,6 +121,13 @@ PARAMETERS = (
     ParameterSpec(
         "required_participants", [], list, "names of the participants to step", item_type=str
     ),
+    ParameterSpec(
+        "coupling_steps",
+        [],
+        list,
+        "PARTICIPANT=N: stepped every N macro steps (others: every step)",
+        item_type=str,
+    ),
     ParameterSpec("require_recorder", False, bool, "wait for the recorder and its acks"),
     ParameterSpec("start_timeout_s", 30.0, float, "wait for READY at most [s]", *_TIMEOUT_S),
     ParameterSpec("step_timeout_s", 10.0, float, "wait for a step at most [s]", *_TIMEOUT_S),
@@ -168,6 +178,18 @@ class Coordinator(Node):
             raise ConfigurationError(
                 f"parameter 'required_participants' must be unique names other than "
                 f"'{RECORDER_NAME}': {self.required}"
+            )
+        self.coupling_steps = parse_coupling_steps(values["coupling_steps"])
+        unknown = sorted(set(self.coupling_steps) - set(self.required))
+        if unknown:
+            raise ConfigurationError(
+                f"parameter 'coupling_steps': {', '.join(unknown)} not among "
+                f"required_participants {self.required}"
+            )
+        if all(self.coupling_steps.get(name, 1) > 1 for name in self.required):
+            raise ConfigurationError(
+                "parameter 'coupling_steps': at least one required participant must be "
+                "stepped every macro step (the macro step is the finest coupling step)"
             )
         self.run_info = self._make_run_info(run_info_file)
         # every participant of the run (required or not) and the recorder: a StepDone
@@ -319,6 +341,14 @@ class Coordinator(Node):
         if name == RECORDER_NAME:
             self.recorder_topics = set(description.get("recording", []))
             return
+        announced = int(description.get("coupling_steps", 1))
+        expected = self.coupling_steps.get(name, 1)
+        if announced != expected:
+            self._abort(
+                f"participant {name} announces a coupling step of {announced} macro step(s), "
+                f"the run has {expected} (parameter coupling_steps)"
+            )
+            return
         try:
             self.ports[name] = ParticipantPorts(
                 name,
@@ -415,7 +445,9 @@ class Coordinator(Node):
                 self.state = STEPPING
                 self.phase = CommandRecord.PHASE_STEP
                 self.k = next_k
-                self.waiting = set(self.required)
+                self.waiting = {
+                    n for n in self.required if is_stepped(next_k, self.coupling_steps.get(n, 1))
+                }
                 self.phase_started = time.monotonic()
                 self._command(CommandRecord.PHASE_STEP, next_k)
                 self._clock_publisher.publish(encode_clock(next_k * self.dt_ns))
@@ -550,9 +582,11 @@ def _run(flag, holder: list) -> int:
         print(f"coordinator: {node.dropped.summary()}", file=sys.stderr, flush=True)
     code, reason = node.result
     kind = "END" if node.final_phase == CommandRecord.PHASE_END else "ABORT"
+    coupling = "".join(f"{name}:{every} " for name, every in node.coupling_steps.items())
+    coupling = f"coupling_steps={coupling.strip().replace(' ', ',')} " if coupling else ""
     say(
         f"result {kind} steps={node.k} stepping_wall_s={node.stepping_wall_s:.6f} "
-        f"{_cause_field(node)}{reason}"
+        f"{coupling}{_cause_field(node)}{reason}"
     )
     if code != EXIT_OK:
         print(f"coordinator: run aborted: {reason}", file=sys.stderr, flush=True)

@@ -8,7 +8,8 @@ script is ``sys.exit(run_participant(VehicleParticipant))``. The node
    the section of a YAML file; ``command_timeout_s``, 0: off;
    ``run_id``, the run it belongs to: ``tankcar run`` sets it, empty: the run id of the
    first INITIALIZE it receives; ``data_senders`` and ``run_participants``, who may send
-   its inputs), typed, read-only and with
+   its inputs; ``coupling_steps``, PARTICIPANT=N for the participants of the run
+   coupled every N macro steps, :mod:`tankcar_cosim.multirate`), typed, read-only and with
    the values used (:mod:`tankcar_cosim.ros.ros_parameters`; the rule is
    :func:`tankcar_cosim.participant.build_config`'s), and refuses parameters it does not
    declare; a configuration error is reported to the coordinator
@@ -17,7 +18,9 @@ script is ``sys.exit(run_participant(VehicleParticipant))``. The node
    output publishers and announces READY (StepDone, every 0.2 s until the first command,
    once /tankcar/step and every input have matched a publisher; the message is the JSON
    description of its ports, which the coordinator checks and the recorder subscribes to);
-3. answers INITIALIZE and each STEP k: waits for every input with the expected index,
+3. answers INITIALIZE and each STEP k (coupled every N macro steps: each k = jN - 1 only,
+   with the window's inputs, and ignores the other commands): waits for every input with
+   the expected index (an input from a producer coupled every N steps: the held one),
    calls the participant, checks its outputs (declared ports, index, finite floats),
    publishes them, then StepDone(k) (OK, END, or ERROR with the exception text);
 4. exits on END (0) or ABORT (2); after its own error it waits for the ABORT and exits 1.
@@ -59,6 +62,13 @@ from tankcar_cosim.dropped_messages import FOREIGN, MALFORMED, OUT_OF_SEQUENCE, 
 from tankcar_cosim.messages import StepCommand as CommandRecord
 from tankcar_cosim.messages import StepDone as DoneRecord
 from tankcar_cosim.messages import check_record
+from tankcar_cosim.multirate import (
+    check_coarse_participant,
+    held_index,
+    is_stepped,
+    parse_coupling_steps,
+    window_indices,
+)
 from tankcar_cosim.participant import (
     ConfigurationError,
     ParameterSpec,
@@ -132,6 +142,14 @@ STANDARD_SPECS = (
         "(neither given: the topic registry's producer role)",
         item_type=str,
     ),
+    ParameterSpec(
+        "coupling_steps",
+        [],
+        list,
+        "PARTICIPANT=N: coupled every N macro steps (others: every step); this node's own "
+        "entry and its inputs' producers' count",
+        item_type=str,
+    ),
 )
 STANDARD_PARAMETERS = tuple(spec.name for spec in STANDARD_SPECS)
 CLASS_SPEC = ParameterSpec("participant_class", "", str, "package.module:Class to run")
@@ -194,10 +212,12 @@ def load_section(config_file: str, config_section: str) -> dict[str, Any]:
 
 
 class _InputBuffer:
-    """Records received on one input topic, keyed by index; checks the index sequence."""
+    """Records received on one input topic, keyed by index; checks the index sequence
+    (0, then every ``every`` steps: the coupling step of the topic's producer)."""
 
-    def __init__(self, port):
+    def __init__(self, port, every: int = 1):
         self.port = port
+        self.every = every
         self.next_index = 0
         self.records: dict[int, Any] = {}
 
@@ -208,7 +228,7 @@ class _InputBuffer:
                 f"input {self.port.topic}: expected index {self.next_index}, received {index}"
             )
         self.records[index] = record
-        self.next_index = index + 1
+        self.next_index = index + self.every
 
 
 class LockstepNode(Node):
@@ -247,7 +267,7 @@ class LockstepNode(Node):
         self._inputs: dict[str, _InputBuffer] = {}
         self._input_subscriptions = []
         for port in self.participant.inputs:
-            self._inputs[port.topic] = _InputBuffer(port)
+            self._inputs[port.topic] = _InputBuffer(port, self._input_every[port.topic])
             self._decoders[port.topic] = record_decoder(port.type_name)
             self._input_subscriptions.append(
                 create_draining_subscription(
@@ -262,8 +282,10 @@ class LockstepNode(Node):
         # READY announces the names the ports resolve to (a remap `-r /tankcar/x:=/y`
         # applies to the publisher or subscription, and the coordinator's schedule and the
         # recorder must see the topic that is actually used)
+        ready: dict[str, Any] = {"coupling_steps": self.every} if self.every > 1 else {}
         self._ports_json = json.dumps(
             {
+                **ready,
                 "inputs": [
                     dict(p.describe(), topic=s.topic_name)
                     for p, s in zip(self.participant.inputs, self._input_subscriptions, strict=True)
@@ -329,6 +351,21 @@ class LockstepNode(Node):
         self._input_senders = self._senders_of_inputs(
             participant_class, values["data_senders"], values["run_participants"]
         )
+        coupling_steps = parse_coupling_steps(values["coupling_steps"])
+        self.every = coupling_steps.get(self.name, 1)
+        check_coarse_participant(
+            self.name, participant_class.inputs, participant_class.outputs, self.every
+        )
+        producers = {
+            entry.partition("=")[0]: entry.partition("=")[2] for entry in values["data_senders"]
+        }
+        #: {input topic: coupling step of its producer} (held between its steps)
+        self._input_every = {
+            port.topic: coupling_steps.get(
+                producers.get(port.topic) or default_producer(port.topic) or "", 1
+            )
+            for port in participant_class.inputs
+        }
         section = load_section(values["config_file"], values["config_section"])
         names = {spec.name for spec in specs}
         explicit = {n: v for n, v in given_parameters(self).items() if n in names}
@@ -464,6 +501,13 @@ class LockstepNode(Node):
             )
             return
         self._last_command_time = time.monotonic()
+        if (
+            command.phase == CommandRecord.PHASE_STEP
+            and not is_stepped(command.step, self.every)
+            and self._started
+            and command.step < self._next_step()
+        ):
+            return  # a step between two of this participant's (multirate): not its own
         if command.phase in (CommandRecord.PHASE_END, CommandRecord.PHASE_ABORT):
             if command.phase == CommandRecord.PHASE_ABORT:
                 self.get_logger().warning(f"run aborted: {command.reason}")
@@ -496,11 +540,7 @@ class LockstepNode(Node):
             for topic, record in unchecked:
                 self._accept_input(topic, record, self._run_id)
         else:
-            expected = (
-                0
-                if self._last_handled[0] == CommandRecord.PHASE_INITIALIZE
-                else (self._last_handled[1] + 1)
-            )
+            expected = self._next_step()
             if command.phase != CommandRecord.PHASE_STEP or command.step != expected:
                 self.dropped.drop(
                     STEP_TOPIC,
@@ -512,6 +552,15 @@ class LockstepNode(Node):
         if PROFILE.enabled and command.step == 0 and command.phase == CommandRecord.PHASE_STEP:
             PROFILE.mark()
         self._try_run()
+
+    def _next_step(self) -> int:
+        """The step this node answers next: after INITIALIZE the end of its first window,
+        then one window further each time."""
+        if self._last_handled is None:
+            return self.every - 1
+        if self._last_handled[0] == CommandRecord.PHASE_INITIALIZE:
+            return self.every - 1
+        return self._last_handled[1] + self.every
 
     def _on_input(self, topic: str, data: bytes) -> None:
         if self._failed:
@@ -560,8 +609,16 @@ class LockstepNode(Node):
                 continue
             if not initialize and port.latched:
                 continue
-            index = 0 if (initialize or port.latched) else command.step + port.offset
-            record = buffer.records.get(index)
+            if initialize or port.latched:
+                record = buffer.records.get(0)
+            elif port.window:
+                records = [
+                    buffer.records.get(held_index(i, buffer.every))
+                    for i in window_indices(command.step, port.offset, self.every)
+                ]
+                record = None if any(r is None for r in records) else tuple(records)
+            else:
+                record = buffer.records.get(held_index(command.step + port.offset, buffer.every))
             if record is None:
                 return None
             gathered[topic] = record
@@ -583,8 +640,13 @@ class LockstepNode(Node):
             if initialize:
                 result = as_step_result(self.participant.initialize(command.t_ns, inputs))
             else:
-                result = as_step_result(
-                    self.participant.do_step(k, command.t_ns, command.dt_ns, inputs)
+                result = as_step_result(  # over the window (multirate): from its start
+                    self.participant.do_step(
+                        k,
+                        command.t_ns - (self.every - 1) * command.dt_ns,
+                        self.every * command.dt_ns,
+                        inputs,
+                    )
                 )
             index_of = {t: (0 if initialize else k + p.offset) for t, p in ports.items()}
             check_outputs(self.name, ports, result.outputs, index_of)
@@ -603,7 +665,11 @@ class LockstepNode(Node):
         for topic, message in messages:
             self._output_publishers[topic].publish(message)
         for buffer in self._inputs.values():  # keep only what a later step can still need
-            for index in [i for i in buffer.records if i < k]:
+            # the oldest index the next window can want: held, and not beyond k (single rate)
+            oldest = min(
+                k, held_index(max(0, k + 1 + buffer.port.offset - self.every), buffer.every)
+            )
+            for index in [i for i in buffer.records if i < oldest]:
                 del buffer.records[index]
         self._last_handled = (command.phase, command.step)
         status = DoneRecord.STATUS_END if result.end_of_run else DoneRecord.STATUS_OK

@@ -69,6 +69,7 @@ from tankcar_cosim.data_header import (
 from tankcar_cosim.dropped_messages import FOREIGN, MALFORMED, OUT_OF_SEQUENCE, DroppedMessages
 from tankcar_cosim.log_epoch import EPOCHS, SIM, EpochWriter, LogEpochError, check_epoch
 from tankcar_cosim.messages import RECORD_TYPES, is_data_record
+from tankcar_cosim.multirate import held_index
 from tankcar_cosim.participant import ConfigurationError, ParameterSpec
 from tankcar_cosim.qos import bag_qos_for
 from tankcar_cosim.record_cdr import fixed_size_after_header
@@ -200,6 +201,9 @@ class Recorder(Node):
         self.early_answers: list[tuple[bytes, object]] = []  # (sample, fields): not commanded yet
         self.subscriptions_by_topic = {}
         self.stepped_offsets: dict[str, int] = {}  # data topic -> offset of its producer
+        #: data topic -> coupling step of its producer (READY, multirate): one index in N
+        self.topic_every: dict[str, int] = {}
+        self.participant_every: dict[str, int] = {}  # participant -> its coupling step
         self.producers: dict[str, str] = {}  # data topic -> participant announcing it (READY)
         self.latest_index: dict[str, int] = {}
         self.last_command_step = -1
@@ -289,6 +293,7 @@ class Recorder(Node):
         if type_name in STEPPED_TYPES:
             rest_size = fixed_size_after_header(type_name)  # None: sequences or strings
             next_index = self.next_index
+            topic_every = self.topic_every
             drop = self.dropped.drop
 
             def on_stepped(data: bytes) -> None:
@@ -314,7 +319,7 @@ class Recorder(Node):
                 if step != expected:
                     drop(topic, OUT_OF_SEQUENCE, f"index {step}, expected {expected}")
                     return
-                next_index[topic] = step + 1
+                next_index[topic] = step + topic_every.get(topic, 1)
                 write(channel, data, header.t_ns)
                 if take is not None:
                     take(topic, data)
@@ -609,10 +614,16 @@ class Recorder(Node):
         self.participants.add(done.participant)
         if done.message:
             try:
-                ports = json.loads(done.message).get("outputs", [])
-            except json.JSONDecodeError:
+                description = json.loads(done.message)
+                ports = description.get("outputs", [])
+                every = int(description.get("coupling_steps", 1))
+            except (json.JSONDecodeError, AttributeError, TypeError, ValueError):
                 return
+            if every > 1:
+                self.participant_every[done.participant] = every
             for port in ports:
+                if every > 1:
+                    self.topic_every[port["topic"]] = every
                 offset = LATCHED if port.get("latched") else int(port.get("offset", 0))
                 self._subscribe(port["topic"], port["type"], offset)
                 self.producers.setdefault(port["topic"], done.participant)
@@ -627,7 +638,7 @@ class Recorder(Node):
             elif step == -1:
                 if offset == 1 and index < 0:
                     return False
-            elif index < step + offset:
+            elif index < held_index(step + offset, self.topic_every.get(topic, 1)):
                 return False
         return True
 
@@ -726,11 +737,20 @@ class Recorder(Node):
             return True
         if self.end_step > 0:
             last = self.end_step - 1
-            if any(self.last_done.get(name, -2) < last for name in self.participants):
+            if any(
+                self.last_done.get(name, -2) < self._last_stepped(name, last)
+                for name in self.participants
+            ):
                 return False
             if self.last_command_phase == StepCommand.PHASE_STEP and self.complete_step < last:
                 return False
         return now - self.last_message_at > DRAIN_QUIET_S
+
+    def _last_stepped(self, name: str, step: int) -> int:
+        """The last step at or before ``step`` that participant ``name`` answers (one coupled
+        every N macro steps answers k = jN - 1 only; -1: none, its INITIALIZE)."""
+        every = self.participant_every.get(name, 1)
+        return (step + 1) // every * every - 1
 
     def take_pending(self) -> int:
         """Write every message still queued in a reader (after the spin loop has ended)."""

@@ -185,8 +185,11 @@ class VisualChannel:
                     self._write_route(data, write, epoch_offset_ns)
                 self._frame(index, pose, write, epoch_offset_ns)
         self._next = step + 1
-        for pending in self._pending.values():
-            for index in [i for i in pending if i <= step]:
+        for topic, pending in self._pending.items():
+            done = [i for i in pending if i <= step]
+            if topic == SLOSH_WRENCH_TOPIC and done:
+                done.remove(max(done))  # held by the next frames (a cargo coupled coarser)
+            for index in done:
                 del pending[index]
 
     def _write_route(self, track_data: bytes, write, epoch_offset_ns: int) -> None:
@@ -207,7 +210,12 @@ class VisualChannel:
     def _record(self, topic: str, index: int):
         if topic not in self._seen:
             return None
-        data = self._pending[topic].get(index)
+        pending = self._pending[topic]
+        data = pending.get(index)
+        if data is None and topic == SLOSH_WRENCH_TOPIC:
+            # a cargo coupled every N macro steps (multirate): the wrench the vehicle holds
+            held = [i for i in pending if i <= index]
+            data = pending[max(held)] if held else None
         return None if data is None else record_decoder(STEPPED_INPUTS[topic]).decode(data)
 
     def _frame(self, index: int, pose, write, epoch_offset_ns: int) -> None:
