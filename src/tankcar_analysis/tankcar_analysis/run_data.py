@@ -16,7 +16,8 @@ base; ``notes`` says how many. Optional series (car body roll and lateral displa
 lateral slosh force) are taken where their topic covers every base step, else left out with a
 note. A cargo coupled every N macro steps (multirate, docs/cosim.md) publishes SloshWrench at
 every N-th step only: its series are aligned by zero-order hold (each base step takes the
-newest wrench at or before it, the one the vehicle held), which is the coupling as it acted.
+newest wrench at or before it: the cargo's own samples, never an interpolation; the vehicle
+applied their linear extrapolation, tankcar_vehicle.participant.extrapolated_wrench).
 ``run_end`` says whether the run ended normally, was aborted or was cut short (run_end.py); a
 run that did not end normally gets that as its first note.
 """

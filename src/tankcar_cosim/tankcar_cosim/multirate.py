@@ -13,7 +13,8 @@ A participant's *coupling step* is a whole number N >= 1 of macro steps (the sce
   (indices k + o - N + 1 .. k + o for input offset o, in index order); any other input
   receives the record of the window's end (index k + o). At N = 1 a window input is a
   1-tuple;
-- a consumer of its outputs holds the last one (zero-order hold): the input of index i
+- a consumer of its outputs gets the last one (the runtime holds it; what the consumer makes
+  of it is its business: the vehicle extrapolates the cargo's wrench): the input of index i
   is the record with index (i // N) N (the newest one published at or before i).
 
 Restrictions (refused with the participant's name): the non-latched outputs of a coarse

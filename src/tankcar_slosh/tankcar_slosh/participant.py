@@ -14,7 +14,7 @@ Ports (SPEC 4.2, 4.3):
   macro step in turn: the first-order-hold discretization is exact for input linear between
   the samples (:mod:`tankcar_slosh.discretization`), so the liquid's state at the end of a
   window is the one of the single-rate run, bit for bit, given the same motions; only the
-  vehicle's hold of the wrench over the window differs;
+  wrench the vehicle applies inside the window differs (an extrapolation, docs/cosim.md);
 - output ``/tankcar/slosh_wrench`` (SloshWrench), offset 1: SloshWrench(0) at INITIALIZE,
   SloshWrench(k+1) during step k;
 - output ``/tankcar/cargo_properties`` (CargoProperties), latched, at INITIALIZE.

@@ -6,7 +6,10 @@ No ROS here: ``vehicle_node`` (the generic ROS adapter) and the in-process runne
 Ports (SPEC 4.2, 4.3, docs/cosim.md "Index offsets"):
 - inputs ``/tankcar/track_input`` (TrackInput, offset 0: TrackInput(k) during step k, the track
   steps first), ``/tankcar/slosh_wrench`` (SloshWrench, offset 0: SloshWrench(k), produced by
-  the cargo during step k-1 or at INITIALIZE), ``/tankcar/cargo_properties`` (CargoProperties,
+  the cargo during step k-1 or at INITIALIZE; with the cargo coupled every N macro steps the
+  runtime hands over the newest one, SloshWrench(j), j = (k // N) N, and the vehicle
+  extrapolates it linearly over the window, :func:`extrapolated_wrench`),
+  ``/tankcar/cargo_properties`` (CargoProperties,
   latched: read at INITIALIZE for the rigid part). With ``cargo_coupling: false`` the two cargo
   inputs are dropped (the vehicle file's own cargo then stays rigid, e.g. for the bench).
 - outputs ``/tankcar/tank_motion``, ``/tankcar/wheel_rail``, ``/tankcar/vehicle_state``
@@ -54,6 +57,33 @@ def tank_wrench(record) -> tuple[np.ndarray, np.ndarray]:
     force = np.array([record.force_x, record.force_y, record.force_z], float)
     moment = np.array([record.moment_x, record.moment_y, record.moment_z], float)
     return force, moment
+
+
+def extrapolated_wrench(
+    held: tuple[np.ndarray, np.ndarray],
+    held_index: int,
+    previous: tuple[np.ndarray, np.ndarray] | None,
+    previous_index: int | None,
+    k: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The cargo wrench the vehicle applies over [t_k, t_k+1] when the cargo is coupled
+    coarser than the macro step (docs/cosim.md, "Multi-rate coupling").
+
+    ``held`` is SloshWrench(j) (j = ``held_index`` <= k), ``previous`` the one before it
+    (index j - N). Linear extrapolation through the two, W(k) = W_j + (k - j)/N (W_j - W_j-N),
+    N = j - (j - N); at k = j (every macro step at a single rate), or without a previous
+    wrench (the first window), W_j itself (hold). Chosen over the hold by the SPEC 4.4 test
+    of the crossover (tankcar_vehicle/test/test_vehicle_cargo_multirate.py): the hold delays
+    the wrench's acceleration feedthrough by up to N macro steps and raised the peak slosh
+    force by 2.3 % at 10 ms, the extrapolation keeps every peak within 1 % of 1 ms.
+    """
+    if k == held_index or previous is None or previous_index is None:
+        return held
+    fraction = (k - held_index) / (held_index - previous_index)
+    return (
+        held[0] + fraction * (held[0] - previous[0]),
+        held[1] + fraction * (held[1] - previous[1]),
+    )
 
 
 def output_records(car: TankCarOnTrack, step: int, t_ns: int) -> dict[str, Any]:
@@ -115,6 +145,8 @@ class VehicleParticipant(Participant):
     def __init__(self):
         self.car: TankCarOnTrack | None = None
         self.cargo_coupling = True
+        # the two newest distinct cargo wrenches [(index, (force, moment))]: extrapolation
+        self._wrenches: list[tuple[int, tuple[np.ndarray, np.ndarray]]] = []
 
     def configure(self, config: Mapping[str, Any]) -> None:
         section = dict(config)
@@ -153,10 +185,20 @@ class VehicleParticipant(Participant):
                 properties.rigid_mass, properties.rigid_center_of_mass, properties.rigid_inertia
             )
         car.initialize()
+        self._wrenches = []
         return output_records(car, 0, t0_ns)
+
+    def _cargo_wrench(self, k: int, record) -> tuple[np.ndarray, np.ndarray]:
+        """SloshWrench(k), or, with a coarser cargo, the extrapolation of the newest one."""
+        index = int(record.step)
+        if not self._wrenches or self._wrenches[-1][0] != index:
+            self._wrenches = [*self._wrenches[-1:], (index, tank_wrench(record))]
+        previous_index, previous = self._wrenches[0] if len(self._wrenches) == 2 else (None, None)
+        # at a single rate index == k: the wrench itself, bit for bit
+        return extrapolated_wrench(self._wrenches[-1][1], index, previous, previous_index, k)
 
     def do_step(self, k: int, t_ns: int, dt_ns: int, inputs: Mapping[str, Any]) -> dict[str, Any]:
         car = self._configured()
-        wrench = tank_wrench(inputs[SLOSH_WRENCH_TOPIC]) if self.cargo_coupling else None
+        wrench = self._cargo_wrench(k, inputs[SLOSH_WRENCH_TOPIC]) if self.cargo_coupling else None
         car.do_step(dt_ns * 1e-9, inputs[TRACK_INPUT_TOPIC], wrench)
         return output_records(car, k + 1, (k + 1) * dt_ns)

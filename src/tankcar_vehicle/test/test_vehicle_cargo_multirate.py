@@ -16,13 +16,49 @@ from scipy.signal import butter, sosfiltfilt
 from tankcar_cosim.inprocess import InProcessRunner
 from tankcar_cosim.participant import build_config
 from tankcar_cosim.scenario import DEFAULT_CARGO_STEP_MS
-from tankcar_vehicle.participant import VehicleParticipant
+from tankcar_vehicle.participant import VehicleParticipant, extrapolated_wrench
 
 pytest.importorskip("tankcar_track")
 pytest.importorskip("tankcar_slosh")
 from tankcar_slosh.participant import SloshParticipant  # noqa: E402
 from tankcar_track.participant import TrackParticipant  # noqa: E402
 from tankcar_track.scenario import resolve_scenario_path  # noqa: E402
+
+
+def test_extrapolated_wrench_is_the_line_through_the_two_newest_wrenches():
+    """W(k) = W_j + (k - j)/N (W_j - W_j-N): a wrench linear in time is reproduced exactly
+    at every step of the window; at k = j, or without a previous wrench, W_j itself."""
+    rate_force, rate_moment = np.array([1.0, -2.0, 0.5]), np.array([0.1, 0.0, -3.0])
+    line = lambda k: (10.0 + rate_force * k, -4.0 + rate_moment * k)  # noqa: E731
+    for k in range(10, 15):
+        force, moment = extrapolated_wrench(line(10), 10, line(5), 5, k)
+        np.testing.assert_allclose(force, line(k)[0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(moment, line(k)[1], rtol=0, atol=1e-12)
+    held = line(0)
+    assert extrapolated_wrench(held, 0, None, None, 3) is held
+    assert extrapolated_wrench(held, 7, line(2), 2, 7) is held
+
+
+def test_vehicle_applies_a_single_rate_wrench_unchanged_and_extrapolates_a_held_one():
+    """The participant's choice of wrench: SloshWrench(k) as it is at a single rate; with the
+    runtime handing over SloshWrench(j), j < k (a coarser cargo), the extrapolation through
+    the two newest distinct wrenches (none before the second one: hold)."""
+    from tankcar_cosim.messages import SloshWrench
+
+    vehicle = VehicleParticipant()
+    record = lambda j, fy: SloshWrench(step=j, t_ns=0, force_y=fy, moment_z=2 * fy)  # noqa: E731
+    single = [vehicle._cargo_wrench(k, record(k, 100.0 + k)) for k in range(4)]
+    assert [f[1] for f, _ in single] == [100.0, 101.0, 102.0, 103.0]
+    vehicle = VehicleParticipant()
+    applied = []
+    for k in range(12):
+        j = k // 4 * 4
+        force, moment = vehicle._cargo_wrench(k, record(j, 1000.0 + 10.0 * j))
+        applied.append(force[1])
+        assert moment[2] == 2 * force[1]
+    # window 0 held (no previous); from j = 4 on the line 1000 + 10 k
+    assert applied[:4] == [1000.0] * 4
+    np.testing.assert_allclose(applied[4:], 1000.0 + 10.0 * np.arange(4, 12), rtol=1e-15)
 
 
 def crossover_peaks(macro_step_ms: float, cargo_step_ms: float, duration_s: float = 4.0):
