@@ -119,6 +119,24 @@ def test_runner_refuses_what_cannot_be_coupled_coarser():
         InProcessRunner([spring, mass], DT_NS, DT_NS, coupling_steps={"spring": 0})
 
 
+def test_runner_refuses_a_coarse_participant_with_an_offset_0_output():
+    """Its offset-0 output would not exist at the steps between its windows."""
+    from tankcar_cosim.participant import Port
+
+    class SameStepSpring(SpringDamper):
+        outputs = (
+            *SpringDamper.outputs,
+            Port("/tankcar/example/spring_power", "tankcar_msgs/msg/Signal", offset=0),
+        )
+
+    mass = create_participant(Mass, "mass")
+    spring = create_participant(SameStepSpring, "spring")
+    with pytest.raises(
+        ConfigurationError, match=r"participant spring: .*spring_power have offset 0"
+    ):
+        InProcessRunner([spring, mass], DT_NS, DT_NS, coupling_steps={"spring": 3})
+
+
 def write(tmp_path, document) -> str:
     path = tmp_path / "scenario.yaml"
     path.write_text(yaml.safe_dump(document, sort_keys=False))

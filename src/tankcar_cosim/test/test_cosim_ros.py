@@ -578,6 +578,28 @@ def test_tankcar_run_names_a_node_that_fails_to_start(ros_domain, tmp_path, caps
     assert processes_mentioning(str(out)) == []
 
 
+def test_coupling_step_announced_unlike_the_run_aborts_before_start(ros_domain, tmp_path, capsys):
+    """Multi-rate: a node told another coupling step than the coordinator (here the spring
+    given coupling_steps spring=5 by hand, the run single-rate) announces it in READY; the
+    coordinator refuses to start, naming the participant and both counts; every process
+    exits."""
+    out = tmp_path / "mismatch"
+    code = run_cli.main(
+        [
+            str(OSCILLATOR),
+            "--out",
+            str(out),
+            "--quiet",
+            "--set",
+            "participants.1.parameters.coupling_steps=[spring=5]",
+        ]
+    )
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "participant spring announces a coupling step of 5 macro step(s), the run has 1" in err
+    assert processes_mentioning(str(out)) == []
+
+
 def test_killed_recorder_leaves_a_readable_bag(ros_domain, ros_processes, tmp_path):
     """SIGKILL of the recorder mid-run: its file is readable up to the last complete chunk
     (a prefix of the run, every index in order), metadata.yaml is valid rosbag2 metadata of
