@@ -179,19 +179,20 @@ class Coordinator(Node):
                 f"parameter 'required_participants' must be unique names other than "
                 f"'{RECORDER_NAME}': {self.required}"
             )
+        self.run_info = self._make_run_info(run_info_file)
         self.coupling_steps = parse_coupling_steps(values["coupling_steps"])
-        unknown = sorted(set(self.coupling_steps) - set(self.required))
+        participants = {*self.required, *self.run_info.participant_names}
+        unknown = sorted(set(self.coupling_steps) - participants)
         if unknown:
             raise ConfigurationError(
-                f"parameter 'coupling_steps': {', '.join(unknown)} not among "
-                f"required_participants {self.required}"
+                f"parameter 'coupling_steps': {', '.join(unknown)} not a participant of the "
+                f"run ({', '.join(sorted(participants))})"
             )
         if all(self.coupling_steps.get(name, 1) > 1 for name in self.required):
             raise ConfigurationError(
                 "parameter 'coupling_steps': at least one required participant must be "
                 "stepped every macro step (the macro step is the finest coupling step)"
             )
-        self.run_info = self._make_run_info(run_info_file)
         # every participant of the run (required or not) and the recorder: a StepDone
         # from any other name is not of this run
         self.known_senders = {*self.required, *self.run_info.participant_names, RECORDER_NAME}
