@@ -16,7 +16,8 @@ from typing import Any
 COST_FILE_NAME = "study_cost.csv"
 STUDY_COMMAND = "tankcar sweep src/tankcar_analysis/config/sweeps/study_<case>.yaml --workers N"
 COST_COMMAND = (
-    "python -m tankcar_analysis.sweeps.study_cost measure src/tankcar_analysis/config/sweeps/study_*.yaml"
+    "python -m tankcar_analysis.sweeps.study_cost measure "
+    "src/tankcar_analysis/config/sweeps/study_*.yaml"
 )
 
 
@@ -71,9 +72,9 @@ def full_study_lines(
     link_base: str = "results",
 ) -> list[str]:
     """Markdown lines of the section (empty without study files)."""
+    from .report import _table, number
     from .results_summary import expected_rows
     from .study_cost import estimates, read_costs
-    from .report import _table, number
 
     if not studies:
         return []

@@ -1,4 +1,6 @@
-"""The full study's cost, measured: ``python -m tankcar_analysis.sweeps.study_cost measure|estimate``.
+"""The full study's cost, measured.
+
+``python -m tankcar_analysis.sweeps.study_cost measure|estimate``.
 
 ``measure STUDY.yaml...`` runs one representative case of each (full study) sweep file for a
 short simulated time, twice, in this process (the sweeps' ``in-process`` mode, bag written as
