@@ -32,13 +32,13 @@ two profiles at the gauge measuring depth (no contact search, no roll).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from tankcar_cosim.units import MM
 
-from .geometry import ZONE_FLANGE, SideGeometry, WheelsetGeometry
+from .geometry import ZONE_FLANGE, SideGeometry, WheelsetGeometry, place_rail
 
 
 class ConicityError(ValueError):
@@ -278,7 +278,10 @@ def linearised_circular_arc_conicity(
     k = int(np.argmin(np.where(centred["valid"][0] > 0.5, centred["gap"][0], np.inf)))
     s0 = centred["wheel_lateral"][0, k]
     d0 = centred["contact_angle"][0, k]
-    rail_radius = 1.0 / centred["rail_curvature"][0, k]
+    # The rail's own arc radius at the point (the profile geometry), not the patch-mean
+    # curvature that Hertz uses (GeometryParameters.curvature_smoothing).
+    pointwise = place_rail(side.rail_profile, replace(side.params, curvature_smoothing=0.0))
+    rail_radius = 1.0 / pointwise.evaluate(centred["track_lateral"][:, k])[2][0]
     _, slope, second = side.wheel_profile.evaluate(np.array([s0]))
     wheel_radius = (1.0 + slope[0] ** 2) ** 1.5 / second[0]
     lever = side.tape_circle_lateral + s0

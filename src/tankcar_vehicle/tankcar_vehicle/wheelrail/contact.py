@@ -12,7 +12,9 @@ Per contact (SPEC 2.6; equations in the modules named):
    g < 0, so a wheel lifts (N = 0) when the gap opens and can climb its flange (.geometry,
    .contact_table);
 2. Hertz: A = cos(gamma - phi) / (2 r) (wheel in the rolling direction, straight rail),
-   B = (k_wheel + k_rail) / 2 across, N(delta), semi-axes a, b (.hertz);
+   B = (k_wheel + k_rail) / 2 across, each profile's curvature averaged over +/-
+   ``curvature_smoothing`` of arc around the point (.geometry.patch_mean_curvature), N(delta),
+   semi-axes a, b (.hertz);
 3. Kalker's C11, C22, C23 at a/b and nu (.kalker);
 4. creepages from the kinematics (.creepage);
 5. tangential forces by the creep law ``creep_law``, saturated at mu N: FASTSIM (.fastsim,
@@ -133,6 +135,10 @@ class WheelRailParameters:
     fastrip_cells: int = 10
     fastrip_strips: int = 6  # even: no strip on the line y = 0 of a pure spin
     minimum_speed: float = 1.0  # m/s, floor of the creepage reference speed
+    # Half-length of the arc over which each profile's transverse curvature is averaged for
+    # Hertz (GeometryParameters.curvature_smoothing, docs/wheelrail.md "Curvature across the
+    # patch"): the semi-axis across the loaded car's tread patch at its static load.
+    curvature_smoothing: float = 4.0 * MM
     use_table: bool = True
     table_lateral_max: float = 40.0 * MM
     table_lateral_step: float = 0.1 * MM
@@ -181,6 +187,11 @@ class WheelRailParameters:
             "table_roll_max",
             "table_roll_step",
         )
+        value = self.curvature_smoothing
+        if not (isinstance(value, int | float) and 0.0 <= value <= 20.0 * MM):
+            raise WheelRailParameterError(
+                f"curvature_smoothing must be in [0, 0.02] m, got {value!r}"
+            )
         for name in positive:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
@@ -227,6 +238,7 @@ class WheelRailParameters:
             back_to_back=self.back_to_back,
             gauge=self.gauge,
             rail_inclination=self.rail_inclination,
+            curvature_smoothing=self.curvature_smoothing,
         )
 
 

@@ -33,6 +33,15 @@ parabola through the three samples around it. A flange-zone candidate counts onl
 genuine (interior) local minimum; a tread-zone minimum sitting on the zone boundary counts only
 when the flange zone has no contact of its own (then it is the same contact seen from its edge).
 Two candidates with negative gap are a two-point contact.
+
+Curvatures. The transverse curvatures a candidate carries are the ones Hertz uses: each
+profile's curvature averaged over an arc of +/- ``curvature_smoothing`` around the point
+(:func:`patch_mean_curvature`), i.e. across the contact patch rather than on its centre line.
+Both profiles are chains of arcs and polynomials whose curvature jumps at the joints (UIC60:
+R300 to R80 at 10.2 mm from the crown); a patch 8-28 mm wide that straddles a joint does not
+see the jump, while Hertz fed the pointwise value does (its load at a given approach jumps by
+35 % within 0.02 mm of lateral displacement there; docs/wheelrail.md "Curvature across the
+patch"). The placement, contact angle and rolling radius stay pointwise.
 """
 
 from __future__ import annotations
@@ -57,8 +66,8 @@ CANDIDATE_FIELDS = (
     "track_vertical",  # Z of the point (rail surface) at z = 0, m
     "contact_angle",  # atan(dZ_rail/dY) at the point, track frame, rad (positive to the flange)
     "rolling_radius",  # r0 + F(s), m
-    "wheel_curvature",  # convex transverse curvature of the wheel, 1/m
-    "rail_curvature",  # convex transverse curvature of the rail, 1/m
+    "wheel_curvature",  # convex transverse curvature of the wheel (patch mean, see below), 1/m
+    "rail_curvature",  # convex transverse curvature of the rail (patch mean), 1/m
     "valid",  # 1.0 if the candidate is a contact point (may still have positive gap)
 )
 
@@ -78,6 +87,10 @@ class GeometryParameters:
     zone_boundary: float = -35.0 * MM  # s between the flange zone and the tread zone, m
     wheel_range: tuple[float, float] = (-68.0 * MM, 58.0 * MM)  # searched part of the wheel, m
     rail_depth_max: float = 20.0 * MM  # deepest rail point that can carry a contact, m
+    # Half-length (arc length along each profile, m) over which the transverse curvature that
+    # enters Hertz is averaged: the curvature across the contact patch, not on its centre
+    # line (:func:`patch_mean_curvature`); 0: pointwise. WheelRailParameters sets 4 mm.
+    curvature_smoothing: float = 0.0
 
     def validate(self) -> None:
         checks = {
@@ -90,6 +103,7 @@ class GeometryParameters:
             "rail_spacing": 0.0 < self.rail_spacing <= self.wheel_spacing,
             "rail_depth_max": self.gauge_measuring_depth < self.rail_depth_max < 0.05,
             "wheel_range": self.wheel_range[0] < self.zone_boundary < self.wheel_range[1],
+            "curvature_smoothing": 0.0 <= self.curvature_smoothing <= 20.0 * MM,
         }
         for name, ok in checks.items():
             value = getattr(self, name)
@@ -128,9 +142,32 @@ class RailSurface:
         return height, lerp(self.slope_angle), lerp(self.convex_curvature)
 
 
+def patch_mean_curvature(samples: ProfileSamples, half_length: float) -> ProfileSamples:
+    """The samples with their curvature averaged over the arc [s - w, s + w] around each point.
+
+    With theta = atan(dh/dq) the tangent angle and s the arc length, the curvature is
+    d theta / ds, so its mean over the arc is the secant form
+
+        kappa_w(s) = (theta(s + w) - theta(s - w)) / (2 w)
+
+    (the window is cut at the ends of the sampled curve and divided by its actual length).
+    w = 0 returns the samples unchanged.
+    """
+    if half_length <= 0.0:
+        return samples
+    slope = np.tan(samples.slope_angle)
+    step = np.diff(samples.lateral) * np.sqrt(1.0 + (0.5 * (slope[1:] + slope[:-1])) ** 2)
+    arc = np.concatenate(([0.0], np.cumsum(step)))
+    low = np.maximum(arc - half_length, arc[0])
+    high = np.minimum(arc + half_length, arc[-1])
+    theta = samples.slope_angle
+    mean = (np.interp(high, arc, theta) - np.interp(low, arc, theta)) / (high - low)
+    return ProfileSamples(samples.lateral, samples.height, samples.slope_angle, mean)
+
+
 def place_rail(rail: Profile, params: GeometryParameters) -> RailSurface:
     """Turn the rail by its inclination and place it (left rail, track frame)."""
-    samples = rail.sample(params.rail_spacing)
+    samples = patch_mean_curvature(rail.sample(params.rail_spacing), params.curvature_smoothing)
     cant = np.arctan(params.rail_inclination)
     # Profile frame (q toward the field, h down) -> track (Y = q, Z = -h), turned by +cant
     # about x, which lifts the field side (the head leans toward the track centre).
@@ -190,7 +227,9 @@ class SideGeometry:
         p = self.params
         self.wheel_profile = wheel
         self.rail_profile = rail
-        self.wheel: ProfileSamples = wheel.sample(p.wheel_spacing, *p.wheel_range)
+        self.wheel: ProfileSamples = patch_mean_curvature(
+            wheel.sample(p.wheel_spacing, *p.wheel_range), p.curvature_smoothing
+        )
         if self.wheel.lateral.size < 10:
             raise ProfileError(f"wheel profile {wheel.name}: too few points in wheel_range")
         self.rail = place_rail(rail, p)
