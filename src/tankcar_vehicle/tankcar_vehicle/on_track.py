@@ -134,6 +134,7 @@ class TankCarOnTrack:
         self._tank_axis_point = vehicle.tank_axis_point()
         self.step_count = 0
         self._evaluated_state = self._evaluated_rates = None
+        self._fused: tuple | None = None
         #: run the sub-steps in the fused compiled loop (track_kernel.integrate_on_track);
         #: False: the Python sub-step loop with the three callbacks (the reference path)
         self.use_fused = bool(
@@ -245,7 +246,17 @@ class TankCarOnTrack:
         integ = self.vehicle.integrator
         if integ is None:
             raise RuntimeError("call initialize() before do_step()")
-        self.system.forget_evaluation()  # the frame (a force callback's state) changes now
+        # the sub-step path is the flag's choice; the fused loop computes the car's own
+        # three force terms only, so anything else attached is an error there, not ignored
+        system = self.system
+        if self.use_fused and not self._own_callbacks_only():
+            raise RuntimeError(
+                "the fused on-track loop (use_fused) computes the car's own speed guide, "
+                "wheel-rail forces and frame transport only; another external force source "
+                "or frame transport is attached: set use_fused = False to run the Python "
+                "sub-step loop with every callback"
+            )
+        system.forget_evaluation()  # the frame (a force callback's state) changes now
         first = not self.frame.started
         omega_before = None if first else self.frame.omega(integ.t)
         self.frame.start_step(integ.t, track_input)
@@ -257,45 +268,31 @@ class TankCarOnTrack:
             )
         if tank_wrench is not None:
             self.vehicle.set_tank_wrench(*tank_wrench)
-        # the fused loop knows the car's own three callbacks only: with any other force
-        # source or transport attached, the Python sub-step loop runs (same results)
+        system.compiled_loop = self._fused_substeps if self.use_fused else None
+        self.vehicle.do_step(t_span)
+        self.step_count += 1
+        return self.outputs()
+
+    def _own_callbacks_only(self) -> bool:
         system = self.system
-        own = (
+        return (
             system.frame_transport is self.transport
             and len(system.external_force_sources) == 2
             and system.external_force_sources[0] is self.guide
             and system.external_force_sources[1] is self.coupling
         )
-        system.compiled_loop = self._fused_substeps if self.use_fused and own else None
-        self.vehicle.do_step(t_span)
-        self.step_count += 1
-        return self.outputs()
 
     def _fused_substeps(self, count: int, h: float, q, u, t_start: float, t_end: float) -> None:
         """``system.compiled_loop``: the macro step's sub-steps in track_kernel's fused loop
         (same sequence as the Python loop with the three callbacks); its final evaluation
         (dt = 0, at t_end) is kept for the outputs: ``system.remember_evaluation`` for the
         tank motion, ``coupling.last_result`` for WheelRailContacts."""
-        system, bodies, contacts = self.system, self.system.bodies, self.system.contacts
+        system, contacts = self.system, self.system.contacts
         if not system.free.all():
             raise RuntimeError("fused on-track loop: every body must be free (no prescribed)")
-        nb, n, w = bodies.count, contacts.count, self.wheelset_index.size
         kern = self.contact._kernel
-        scalars, base, rate, accel, offsets = self.frame.compiled_arrays()
-        guide = self.guide
-        end = dict(
-            wrench=np.empty((nb, 6)),
-            rotation=np.empty((nb, 3, 3)),
-            contact=np.empty((w, RESULT_WIDTH)),
-            pose=np.empty((w, 6)),
-            normal_force=np.empty(n),
-            friction=np.empty((n, 2)),
-            point=np.empty((n, 3)),
-            new_stretch=np.empty((n, 2)),
-            new_slipping=np.empty(n, dtype=np.bool_),
-            spring_wrench=np.empty((system.springs.count, 6)),
-            energy=np.empty(1),
-        )
+        multirate = system.multirate_arrays(self.vehicle.integrator.fast_cycles(h))
+        end, track_ws, guide = self._fused_arrays()
         status, step = track_kernel.integrate_on_track(
             count,
             h,
@@ -303,30 +300,19 @@ class TankCarOnTrack:
             u,
             float(t_start),
             float(t_end),
-            system.free_dof,
-            bodies.inertia,
-            bodies.inertia_inverse,
-            *system.kernel_model_arrays(),
+            system.body_arrays(),
+            system.kernel_model_arrays(),
             contacts.stretch,
             contacts.slipping,
             system.external_wrench,
-            scalars,
-            base,
-            rate,
-            accel,
-            offsets,
-            self.coupling.index,
-            self.coupling.nominal_x,
-            self.coupling.rolling_radius,
-            kern.table,
-            kern.consts,
-            kern.hertz_table,
-            kern.kalker_table,
-            kern.cells,
-            kern.strips,
-            np.array([guide.index, guide._reference_x, guide.stiffness, guide.damping], float),
-            system.multirate_arrays(self.vehicle.integrator.fast_cycles(h)),
-            *end.values(),
+            self.frame.compiled_arrays(),
+            (self.coupling.index, self.coupling.nominal_x, self.coupling.rolling_radius),
+            (kern.table, kern.consts, kern.hertz_table, kern.kalker_table, kern.cells, kern.strips),
+            guide,
+            multirate,
+            system.step_workspace(multirate),
+            track_ws,
+            tuple(end.values()),
         )
         if status != 0:
             raise WheelRailInputError(
@@ -351,6 +337,34 @@ class TankCarOnTrack:
         coupling.last_time = t_end
         coupling.last_inputs = coupling.last_rotation = None
         self._evaluated_state, self._evaluated_rates = q.copy(), u.copy()
+
+    def _fused_arrays(self) -> tuple:
+        """(end arrays, track_kernel.track_workspace, guide row) of the fused loop, made once
+        per car. The end arrays are the loop's final evaluation, which the outputs read
+        (``remember_evaluation``, ``coupling.last_result``): they hold the last step's and
+        are overwritten by the next one."""
+        if self._fused is None:
+            system = self.system
+            nb, n, w = system.bodies.count, system.contacts.count, self.wheelset_index.size
+            end = dict(
+                wrench=np.empty((nb, 6)),
+                rotation=np.empty((nb, 3, 3)),
+                contact=np.empty((w, RESULT_WIDTH)),
+                pose=np.empty((w, 6)),
+                normal_force=np.empty(n),
+                friction=np.empty((n, 2)),
+                point=np.empty((n, 3)),
+                new_stretch=np.empty((n, 2)),
+                new_slipping=np.empty(n, dtype=np.bool_),
+                spring_wrench=np.empty((system.springs.count, 6)),
+                energy=np.empty(1),
+            )
+            packed = self.frame.compiled_arrays()[1].shape[0]
+            track_ws = track_kernel.track_workspace(nb, w, packed, RESULT_WIDTH)
+            self._fused = (end, track_ws, np.empty(len(track_kernel.GUIDE_FIELDS)))
+        guide, row = self.guide, self._fused[2]
+        row[:] = (guide.index, guide._reference_x, guide.stiffness, guide.damping)
+        return self._fused
 
     def _keep_absolute_velocities(self, omega_change: np.ndarray) -> None:
         """The frame's rotation rate Omega jumps where curvature or cant rate jumps (switch

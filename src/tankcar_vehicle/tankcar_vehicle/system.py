@@ -140,6 +140,7 @@ class MultibodySystem:
         self.reuse_step_arrays = True
         self._split_cache: tuple | None = None
         self._single_rate_arrays: tuple | None = None
+        self._workspace: tuple | None = None
         self._build_incidence()
 
     # ---- setup -------------------------------------------------------------------------
@@ -342,10 +343,11 @@ class MultibodySystem:
             wrench[:, 3:] = np.einsum("nji,nj->ni", kin.rotation, wrench[:, 3:])
 
     def kernel_model_arrays(self, contacts=None, springs=None, gravity=None) -> tuple:
-        """The model's constant arrays in the order both compiled kernels take them
-        (``kernel.evaluate_compiled`` after q, u; ``kernel.integrate_compiled`` after the
-        inertias): bodies, gravity, springs, contacts. One place, so the kernel calls and
-        the benchmark cannot drift apart. ``contacts``/``springs`` (index arrays): only
+        """The model's constant arrays in the order the compiled kernels take them
+        (``kernel.evaluate_compiled`` after q, u; as the one ``model`` tuple of
+        ``kernel.integrate_compiled`` and ``track_kernel.integrate_on_track``): bodies,
+        gravity, springs, contacts. One place, so the kernel calls and the benchmark cannot
+        drift apart. ``contacts``/``springs`` (index arrays): only
         those elements (copies); ``gravity``: another value (the multi-rate split)."""
         c, s, b = self.contacts, self.springs, self.bodies
         if contacts is None and springs is None and gravity is None:
@@ -545,31 +547,53 @@ class MultibodySystem:
     ) -> None:
         """``count`` sub-steps h in the compiled loop; ``fast_cycles`` > 0: each one a
         multi-rate step with the wedges in that many sub-cycles (kernel.multirate_window)."""
-        c, b = self.contacts, self.bodies
+        c = self.contacts
         motion = self.prescribed_motion
         harmonic = isinstance(motion, HarmonicMotion)
-        rest = motion.rest if harmonic else q
-        amplitude = motion.amplitude if harmonic else q
-        omega = motion.omega if harmonic else 0.0
+        multirate = self.multirate_arrays(fast_cycles)
         kernel.integrate_compiled(
             count,
             h,
             q,
             u,
-            self.free_dof,
-            b.inertia,
-            b.inertia_inverse,
-            *self.kernel_model_arrays(),
+            float(t0),
+            self.body_arrays(),
+            self.kernel_model_arrays(),
             c.stretch,
             c.slipping,
             self.external_wrench,
-            float(t0),
-            harmonic,
-            rest,
-            amplitude,
-            omega,
-            self.multirate_arrays(fast_cycles),
+            (
+                harmonic,
+                motion.rest if harmonic else q,
+                motion.amplitude if harmonic else q,
+                motion.omega if harmonic else 0.0,
+            ),
+            multirate,
+            self.step_workspace(multirate),
         )
+
+    def body_arrays(self) -> tuple:
+        """The bodies' arrays the compiled integration takes (kernel.advance_elements,
+        multirate_window): free rows, inertia, its inverse, mass, spin flags."""
+        b = self.bodies
+        return (self.free_dof, b.inertia, b.inertia_inverse, b.mass, b.spins)
+
+    def step_workspace(self, multirate: tuple) -> tuple:
+        """kernel.step_workspace for this model and ``multirate``'s split, made once and
+        reused while the body and element counts and the split's sizes stay the same (the
+        arrays are scratch: every loop writes them before it reads them)."""
+        key = (
+            self.bodies.count,
+            self.contacts.count,
+            self.springs.count,
+            multirate[4].shape[0],
+            multirate[2][4].shape[0],
+        )
+        cached = self._workspace
+        if cached is None or cached[0] != key:
+            nb, nc, ns = key[:3]
+            cached = self._workspace = (key, kernel.step_workspace(nb, nc, ns, multirate))
+        return cached[1]
 
     def slow_wrench(self, wrench: np.ndarray, q, u, dt: float, stretch, slipping) -> np.ndarray:
         """``wrench`` (of ``evaluate(t, q, u, dt, stretch, slipping)``) less the forces of
@@ -602,7 +626,6 @@ class MultibodySystem:
     ) -> None:
         """One multi-rate step h (kernel.multirate_window) of q, u and the fast contacts'
         friction state, in place; ``wrench``: the slow wrench (``slow_wrench``)."""
-        b = self.bodies
         arrays = self.multirate_arrays(cycles)
         kernel.multirate_window(
             float(h),
@@ -611,16 +634,13 @@ class MultibodySystem:
             u,
             np.ascontiguousarray(wrench),
             np.ascontiguousarray(rotation),
-            self.free_dof,
+            self.body_arrays(),
             arrays[1],
-            b.inertia,
-            b.inertia_inverse,
-            b.mass,
-            b.spins,
             arrays[3],
             stretch,
             slipping,
             arrays[4],
+            self.step_workspace(arrays)[2],
         )
 
     def advance_compiled(self, h: float, q: np.ndarray, u: np.ndarray, wrench: np.ndarray):

@@ -24,7 +24,7 @@ from .elements.kernel import AVAILABLE, njit
 from .elements.kernel import _rotation as _element_rotation
 
 if AVAILABLE:
-    from .elements.kernel import advance_compiled, evaluate_compiled, multirate_window
+    from .elements.kernel import advance_elements, evaluate_elements
     from .wheelrail.kernel import _evaluate as wheelrail_evaluate
 
 
@@ -197,96 +197,63 @@ def frame_motion(tau, scalars, omega, omega_dot, origin_acceleration, gravity_di
 
 @njit(cache=True)
 def integrate_on_track(
-    count, h, q, u, t_start, t_end, free_dof, inertia, inertia_inverse,
-    reference_position, mass, spins, gravity, s_lower, s_upper, s_base_lower, s_base_upper,
-    s_stiffness, s_free, c_point_body, c_plane_body, c_point_local, c_plane_local,
-    c_normal_local, c_tangent_local, c_stiffness, c_damping, c_mu_static, c_mu_kinetic,
-    c_exponent, c_stribeck_velocity, c_stick_stiffness, c_stick_damping, c_friction_enabled,
-    c_damping_enabled, stretch, slipping, external,
-    frame_scalars, frame_base, frame_rate, frame_accel, frame_offsets,
-    wheelset_index, nominal_x, rolling_radius,
-    wr_table, wr_consts, wr_hertz, wr_kalker, wr_cells, wr_strips,
-    guide, multirate,
-    end_wrench, end_rotation, end_contact, end_pose, end_normal_force, end_friction,
-    end_point, end_stretch, end_slipping, end_spring_wrench, end_energy,
+    count, h, q, u, t_start, t_end, body, model, stretch, slipping, external, frame,
+    wheelsets, wheelrail, guide, multirate, ws, track_ws, end,
 ):  # fmt: skip
     """``count`` semi-implicit Euler sub-steps of the car on the track, all compiled.
 
     Per sub-step the same sequence as the Python path (integrator.SemiImplicitEuler._substep
-    with system.evaluate and its callbacks): element forces and the held external wrench
-    (elements.kernel.evaluate_compiled), then the callbacks' terms summed in the order of
-    system._add_external -- the speed guide (speed_guide.py), the wheel-rail forces
-    (wheelset_inputs, wheelrail.kernel._evaluate, wheelset_forces) and the frame transport
-    (transport) -- with the frame state of TrackFrame.state extrapolated from t_k to second
-    order (base + rate tau + accel tau^2 / 2, rates rate + accel tau), then
-    elements.kernel.advance_compiled and the friction state update. ``multirate``
-    (system.MultibodySystem.multirate_arrays) with a sub-cycle count > 0: each sub-step
-    evaluates the slow elements only and ends in elements.kernel.multirate_window (bolsters
-    and wedges sub-cycled; wheel-rail, transport and guide terms held over the sub-step).
+    with system.evaluate and its callbacks): the element forces and the held external wrench
+    (elements.kernel.evaluate_elements, the rig loop's first half), then the callbacks'
+    terms summed in the order of system._add_external -- the speed guide (speed_guide.py),
+    the wheel-rail forces (wheelset_inputs, wheelrail.kernel._evaluate, wheelset_forces)
+    and the frame transport (transport) -- with the frame state of TrackFrame.state
+    extrapolated from t_k to second order (base + rate tau + accel tau^2 / 2, rates rate +
+    accel tau), then elements.kernel.advance_elements (the rig loop's second half: the
+    semi-implicit Euler update, or with a sub-cycle count > 0 in ``multirate`` the
+    multi-rate window with bolsters and wedges sub-cycled and the wheel-rail, transport and
+    guide terms held over the sub-step, and the friction state).
+
+    Arguments, each a tuple built once per car: ``body`` (MultibodySystem.body_arrays),
+    ``model`` (kernel_model_arrays), ``frame`` (TrackFrame.compiled_arrays: scalars, base,
+    rate, accel, offsets), ``wheelsets`` (index, nominal x, rolling radius), ``wheelrail``
+    (the wheel-rail kernel's tables), ``guide`` (GUIDE_FIELDS), ``multirate``
+    (multirate_arrays), ``ws`` (elements.kernel.step_workspace), ``track_ws``
+    (``track_workspace``), ``end`` (``end_arrays``): nothing is allocated here.
 
     After the loop the final state is evaluated once more with dt = 0 (what the outputs
-    evaluate: tank accelerations, wheel-rail forces) into the ``end_*`` arrays, frame at
-    ``t_end``. q, u, stretch, slipping are updated in place. Returns (status, sub-step):
-    status 0 is success, 1-4 name a non-finite wheel-rail input (wheelrail.contact.KERNEL_STATUS)
-    met at that sub-step (``count`` for the final evaluation).
+    evaluate: tank accelerations, wheel-rail forces) into ``end``, frame at ``t_end``. q, u,
+    stretch, slipping are updated in place. Returns (status, sub-step): status 0 is
+    success, 1-4 name a non-finite wheel-rail input (wheelrail.contact.KERNEL_STATUS) met
+    at that sub-step (``count`` for the final evaluation).
     """
+    frame_scalars, frame_base, frame_rate, frame_accel, frame_offsets = frame
+    wheelset_index, nominal_x, rolling_radius = wheelsets
+    wr_table, wr_consts, wr_hertz, wr_kalker, wr_cells, wr_strips = wheelrail
+    reference_position, mass, spins = model[0], model[1], model[2]
+    inertia = body[1]
+    full = ws[0]
+    wrench, rotation = full[0], full[1]
+    position, velocity, omega_body, total_omega, omega_world = track_ws[:5]
+    extra, coupling_out, transport_out, omega, omega_dot = track_ws[5:10]
+    origin_acceleration, gravity_difference, packed, d_phi, d_psi = track_ws[10:15]
+    offset, d_phi_rate, d_psi_rate, offset_rate, curvature = track_ws[15:20]
+    irregularity, irregularity_rate, pose, rates, track = track_ws[20:25]
+    rot_local, speed, contact = track_ws[25:28]
     nb = mass.shape[0]
-    n = c_point_body.shape[0]
     w = wheelset_index.shape[0]
-    wrench = np.empty((nb, 6))
-    rotation = np.empty((nb, 3, 3))
-    new_stretch = np.empty((n, 2))
-    new_slipping = np.empty(n, dtype=np.bool_)
-    normal_force = np.empty(n)
-    friction = np.empty((n, 2))
-    point = np.empty((n, 3))
-    spring_wrench = np.empty((s_lower.shape[0], 6))
-    position = np.empty((nb, 3))
-    velocity = np.empty((nb, 3))
-    omega_body = np.empty((nb, 3))
-    total_omega = np.empty((nb, 3))
-    omega_world = np.empty((nb, 3))
-    extra = np.empty((nb, 6))
-    coupling_out = np.zeros((nb, 6))
-    transport_out = np.empty((nb, 6))
-    omega = np.empty(3)
-    omega_dot = np.empty(3)
-    origin_acceleration = np.empty(3)
-    gravity_difference = np.empty(3)
-    packed = np.empty(frame_base.shape[0])
     points = 5
-    d_phi = np.empty(points)
-    d_psi = np.empty(points)
-    offset = np.empty(points)
-    d_phi_rate = np.empty(points)
-    d_psi_rate = np.empty(points)
-    offset_rate = np.empty(points)
-    curvature = np.empty(points)
-    irregularity = np.empty((points, 4))
-    irregularity_rate = np.empty((points, 4))
-    pose = np.empty((w, 6))
-    rates = np.empty((w, 6))
-    track = np.empty((w, 9))
-    rot_local = np.empty((w, 3, 3))
-    speed = np.empty(w)
-    contact = np.empty((w, end_contact.shape[1]))
     o_kappa, o_phi, o_psi = frame_offsets[0], frame_offsets[1], frame_offsets[2]
     o_off, o_irr = frame_offsets[3], frame_offsets[4]
     for j in range(points):  # irregularity rates are constant over the step
         for k in range(4):
             irregularity_rate[j, k] = frame_rate[o_irr + 4 * j + k]
+    for i in range(nb):  # rows of bodies that are not wheelsets stay 0
+        for k in range(6):
+            coupling_out[i, k] = 0.0
     frame_t0, started = frame_scalars[0], frame_scalars[1] > 0.5
     guide_body = int(guide[0])
-    fast_count, fast_body, slow_model, fast_model, fast_index, slow_index = multirate
-    ns = slow_index.shape[0]
-    slow_stretch = np.empty((ns, 2))
-    slow_slipping = np.empty(ns, dtype=np.bool_)
-    slow_new_stretch = np.empty((ns, 2))
-    slow_new_slipping = np.empty(ns, dtype=np.bool_)
-    slow_normal_force = np.empty(ns)
-    slow_friction = np.empty((ns, 2))
-    slow_point = np.empty((ns, 3))
-    slow_spring_wrench = np.empty((slow_model[4].shape[0], 6))
+    split_step = multirate[0] > 0
     energy = 0.0
     t = t_start
     for step in range(count + 1):
@@ -295,26 +262,11 @@ def integrate_on_track(
         if last:
             t = t_end
             dt_friction = 0.0
-        if fast_count > 0 and not last:  # multi-rate: the slow elements here
-            for c in range(ns):
-                slow_stretch[c, 0] = stretch[slow_index[c], 0]
-                slow_stretch[c, 1] = stretch[slow_index[c], 1]
-                slow_slipping[c] = slipping[slow_index[c]]
-            evaluate_compiled(
-                q, u, *slow_model, slow_stretch, slow_slipping, h, wrench, slow_new_stretch,
-                slow_new_slipping, slow_normal_force, slow_friction, slow_point,
-                slow_spring_wrench, rotation, external,
-            )  # fmt: skip
-        else:
-            energy = evaluate_compiled(
-                q, u, reference_position, mass, spins, gravity, s_lower, s_upper,
-                s_base_lower, s_base_upper, s_stiffness, s_free, c_point_body, c_plane_body,
-                c_point_local, c_plane_local, c_normal_local, c_tangent_local, c_stiffness,
-                c_damping, c_mu_static, c_mu_kinetic, c_exponent, c_stribeck_velocity,
-                c_stick_stiffness, c_stick_damping, c_friction_enabled, c_damping_enabled,
-                stretch, slipping, dt_friction, wrench, new_stretch, new_slipping,
-                normal_force, friction, point, spring_wrench, rotation, external,
-            )  # fmt: skip
+        # multi-rate: the slow elements here, the fast ones in the window
+        energy = evaluate_elements(
+            q, u, model, multirate, stretch, slipping, dt_friction, external,
+            split_step and not last, ws,
+        )  # fmt: skip
         # kinematics (system.Kinematics)
         for i in range(nb):
             for k in range(3):
@@ -385,36 +337,41 @@ def integrate_on_track(
                 )
         if last:
             break
-        if fast_count > 0:
-            multirate_window(
-                h, fast_count, q, u, wrench, rotation, free_dof, fast_body, inertia,
-                inertia_inverse, mass, spins, fast_model, stretch, slipping, fast_index,
-            )  # fmt: skip
-            for c in range(ns):
-                stretch[slow_index[c], 0] = slow_new_stretch[c, 0]
-                stretch[slow_index[c], 1] = slow_new_stretch[c, 1]
-                slipping[slow_index[c]] = slow_new_slipping[c]
-            t += h
-            continue
-        advance_compiled(h, q, u, wrench, free_dof, inertia, inertia_inverse, mass, spins)
-        for c in range(n):
-            stretch[c, 0] = new_stretch[c, 0]
-            stretch[c, 1] = new_stretch[c, 1]
-            slipping[c] = new_slipping[c]
+        advance_elements(h, q, u, body, multirate, stretch, slipping, ws)
         t += h
     # the final evaluation, for the outputs
+    end_wrench, end_rotation, end_contact, end_pose, end_normal_force, end_friction = end[:6]
+    end_point, end_stretch, end_slipping, end_spring_wrench, end_energy = end[6:11]
     end_wrench[:, :] = wrench
     end_rotation[:, :, :] = rotation
     end_contact[:, :] = contact
     end_pose[:, :] = pose
-    end_normal_force[:] = normal_force
-    end_friction[:, :] = friction
-    end_point[:, :] = point
-    end_stretch[:, :] = new_stretch
-    end_slipping[:] = new_slipping
-    end_spring_wrench[:, :] = spring_wrench
+    end_normal_force[:] = full[4]
+    end_friction[:, :] = full[5]
+    end_point[:, :] = full[6]
+    end_stretch[:, :] = full[2]
+    end_slipping[:] = full[3]
+    end_spring_wrench[:, :] = full[7]
     end_energy[0] = energy
     return 0, count
+
+
+def track_workspace(nb: int, wheelsets: int, packed: int, result_width: int) -> tuple:
+    """integrate_on_track's own preallocated arrays (made once per car): the bodies'
+    kinematics and extra terms, the frame state, the five TrackInput points' local frames
+    and track values, the wheelsets' poses, rates, track rows, local rotations, speeds and
+    packed wheel-rail results."""
+    points = 5
+    return (
+        tuple(np.empty((nb, 3)) for _ in range(5))  # position .. omega_world
+        + (np.empty((nb, 6)), np.zeros((nb, 6)), np.empty((nb, 6)))  # extra, coupling, transport
+        + tuple(np.empty(3) for _ in range(4))  # omega .. gravity_difference
+        + (np.empty(packed),)
+        + tuple(np.empty(points) for _ in range(7))  # d_phi .. curvature
+        + (np.empty((points, 4)), np.empty((points, 4)))  # irregularity (rate)
+        + (np.empty((wheelsets, 6)), np.empty((wheelsets, 6)), np.empty((wheelsets, 9)))
+        + (np.empty((wheelsets, 3, 3)), np.empty(wheelsets), np.empty((wheelsets, result_width)))
+    )
 
 
 # ---- outputs at the end of a macro step ----------------------------------------------------------

@@ -167,18 +167,27 @@ def test_compiled_outputs_equal_the_numpy_outputs_in_a_canted_transition():
     assert np.ptp(car.frame.state(integ.t)["body_d_phi"]) > 5e-3  # cant differs along the car
 
 
-def test_a_foreign_force_source_makes_the_car_use_the_python_loop():
-    """The fused loop knows the car's own callbacks only: an extra force source must act
-    (here a 10 kN lateral push on the car body), so the Python sub-step loop runs."""
+def test_the_flag_chooses_the_loop_and_a_foreign_force_source_needs_the_python_loop():
+    """The sub-step path is ``use_fused``'s choice, never made from the callbacks attached.
+    The fused loop computes the car's own terms only: with an extra force source attached it
+    refuses to run (naming the flag) instead of leaving the source out; with
+    ``use_fused = False`` the Python sub-step loop runs and the source acts (here a 10 kN
+    lateral push on the car body)."""
     pushed = []
     for extra in (False, True):
         car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded"})
         track = TrackCore.from_dict(CROSSOVER)
         drive(car, track, 0.002)
+        assert car.system.compiled_loop is not None  # the flag's default: fused
         if extra:
             push = np.zeros((car.system.bodies.count, 6))
             push[car.car_body, 1] = 1e4
             car.system.external_force_sources.append(lambda t, kin, push=push: push)
+            state = car.vehicle.integrator.q.copy()
+            with pytest.raises(RuntimeError, match="use_fused"):
+                car.do_step(2e-3, track.do_step(1, 2_000_000, 2_000_000, None))
+            assert np.array_equal(car.vehicle.integrator.q, state)  # nothing stepped
+            car.use_fused = False
         for k in range(1, 6):
             car.do_step(2e-3, track.do_step(k, k * 2_000_000, 2_000_000, None))
         assert (car.system.compiled_loop is None) == extra

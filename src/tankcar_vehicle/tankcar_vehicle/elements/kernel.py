@@ -5,6 +5,15 @@ system.MultibodySystem.evaluate), written as plain loops over bodies, spring gro
 contacts so that numba compiles them; test_vehicle_kernel.py checks both paths agree to
 round-off. Profiling showed the numpy path spends ~90 % of a sub-step in the overhead of
 ~100 small array operations (docs/vehicle.md, "Performance"); this removes it.
+
+One sub-step body serves every compiled loop: ``evaluate_elements`` (the element forces,
+single-rate or the multi-rate step's slow elements) then ``advance_elements`` (the
+semi-implicit Euler update or the multi-rate window, and the friction state). The rig loop
+``integrate_compiled`` calls the two in a row; the car on the track
+(track_kernel.integrate_on_track) adds its wheel-rail, guide and frame transport terms
+between them. The loops take the model as a few tuples built once (``body``: the bodies'
+arrays, ``model``: kernel_model_arrays, ``multirate``: the split) and one preallocated
+workspace (``step_workspace``), so nothing is allocated per sub-step or per call.
 If numba is not importable, ``AVAILABLE`` is False and the numpy path is used.
 """
 
@@ -323,79 +332,79 @@ def _add_point_force(wrench, position, body, point, force, sign):
 
 
 @njit(cache=True)
+def evaluate_elements(q, u, model, multirate, stretch, slipping, dt, external, split, ws):
+    """The element part of a sub-step's forces (every loop's shared first half): into the
+    workspace's ``wrench`` (world force, body-frame moment) and ``rotation``,
+    evaluate_compiled of the whole ``model`` with the external wrench, or with ``split``
+    (the multi-rate step) of the slow elements only, on their gathered friction state.
+    ``ws``: ``step_workspace``. Returns the elastic energy (0 with ``split``)."""
+    _, _, slow_model, _, _, slow_index = multirate
+    full, slow = ws[0], ws[1]
+    if split:
+        s_stretch, s_slipping = slow[0], slow[1]
+        for c in range(slow_index.shape[0]):
+            s_stretch[c, 0] = stretch[slow_index[c], 0]
+            s_stretch[c, 1] = stretch[slow_index[c], 1]
+            s_slipping[c] = slipping[slow_index[c]]
+        evaluate_compiled(
+            q, u, *slow_model, s_stretch, s_slipping, dt, full[0], slow[2], slow[3], slow[4],
+            slow[5], slow[6], slow[7], full[1], external,
+        )  # fmt: skip
+        return 0.0
+    return evaluate_compiled(
+        q, u, *model, stretch, slipping, dt, full[0], full[2], full[3], full[4], full[5],
+        full[6], full[7], full[1], external,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def advance_elements(h, q, u, body, multirate, stretch, slipping, ws):
+    """The shared second half of a sub-step, on the workspace's ``wrench`` (every force at
+    t_n, moments in the body frame) and ``rotation`` of ``evaluate_elements``: with a
+    sub-cycle count > 0 in ``multirate`` one ``multirate_window`` and the slow contacts'
+    new friction state; else the semi-implicit Euler update (``advance_compiled``) and
+    every contact's new friction state. ``body``: ``body_arrays``."""
+    fast_count, fast_body, _, fast_model, fast_index, slow_index = multirate
+    full, slow = ws[0], ws[1]
+    if fast_count > 0:
+        multirate_window(
+            h, fast_count, q, u, full[0], full[1], body, fast_body, fast_model, stretch,
+            slipping, fast_index, ws[2],
+        )  # fmt: skip
+        new_stretch, new_slipping = slow[2], slow[3]
+        for c in range(slow_index.shape[0]):
+            stretch[slow_index[c], 0] = new_stretch[c, 0]
+            stretch[slow_index[c], 1] = new_stretch[c, 1]
+            slipping[slow_index[c]] = new_slipping[c]
+        return
+    free_dof, inertia, inertia_inverse, mass, spins = body
+    advance_compiled(h, q, u, full[0], free_dof, inertia, inertia_inverse, mass, spins)
+    new_stretch, new_slipping = full[2], full[3]
+    for c in range(stretch.shape[0]):
+        stretch[c, 0] = new_stretch[c, 0]
+        stretch[c, 1] = new_stretch[c, 1]
+        slipping[c] = new_slipping[c]
+
+
+@njit(cache=True)
 def integrate_compiled(
-    count,
-    h,
-    q,
-    u,
-    free_dof,
-    inertia,
-    inertia_inverse,
-    reference_position,
-    mass,
-    spins,
-    gravity,
-    s_lower,
-    s_upper,
-    s_base_lower,
-    s_base_upper,
-    s_stiffness,
-    s_free,
-    c_point_body,
-    c_plane_body,
-    c_point_local,
-    c_plane_local,
-    c_normal_local,
-    c_tangent_local,
-    c_stiffness,
-    c_damping,
-    c_mu_static,
-    c_mu_kinetic,
-    c_exponent,
-    c_stribeck_velocity,
-    c_stick_stiffness,
-    c_stick_damping,
-    c_friction_enabled,
-    c_damping_enabled,
-    stretch,
-    slipping,
-    external,
-    t0,
-    harmonic_active,
-    harmonic_rest,
-    harmonic_amplitude,
-    harmonic_omega,
-    multirate,
+    count, h, q, u, t0, body, model, stretch, slipping, external, harmonic, multirate, ws
 ):
-    """``count`` semi-implicit Euler sub-steps (integrator.py) entirely in compiled code.
+    """``count`` semi-implicit Euler sub-steps (integrator.py) entirely in compiled code:
+    the rig loop, ``evaluate_elements`` then ``advance_elements`` per sub-step (the car on
+    the track adds its terms between the two: track_kernel.integrate_on_track).
 
     Valid when the external wrench is constant over the call and prescribed bodies are
-    at rest or move harmonically (``harmonic_active``: q = rest + A sin(omega t) on the
-    rows that are not free); q, u, stretch, slipping are updated in place.
-    ``multirate`` (system.MultibodySystem.multirate_arrays): with its sub-cycle count > 0
-    each sub-step is a ``multirate_window`` (bolsters and wedges sub-cycled); 0: the
-    semi-implicit Euler sub-step.
+    at rest or move harmonically (``harmonic`` = (active, rest, amplitude, omega): q = rest
+    + A sin(omega t) on the rows that are not free); q, u, stretch, slipping are updated in
+    place. ``body``: system.MultibodySystem.body_arrays; ``model``: kernel_model_arrays;
+    ``multirate`` (multirate_arrays): with its sub-cycle count > 0 each sub-step is a
+    ``multirate_window`` (bolsters and wedges sub-cycled); 0: the semi-implicit Euler
+    sub-step. ``ws``: step_workspace (nothing is allocated here).
     """
-    nb = mass.shape[0]
-    n = c_point_body.shape[0]
-    fast_count, fast_body, slow_model, fast_model, fast_index, slow_index = multirate
-    ns = slow_index.shape[0]
-    slow_stretch = np.empty((ns, 2))
-    slow_slipping = np.empty(ns, dtype=np.bool_)
-    slow_new_stretch = np.empty((ns, 2))
-    slow_new_slipping = np.empty(ns, dtype=np.bool_)
-    slow_normal_force = np.empty(ns)
-    slow_friction = np.empty((ns, 2))
-    slow_point = np.empty((ns, 3))
-    slow_spring_wrench = np.empty((slow_model[4].shape[0], 6))
-    wrench = np.empty((nb, 6))
-    rotation = np.empty((nb, 3, 3))
-    new_stretch = np.empty((n, 2))
-    new_slipping = np.empty(n, dtype=np.bool_)
-    normal_force = np.empty(n)
-    friction = np.empty((n, 2))
-    point = np.empty((n, 3))
-    spring_wrench = np.empty((s_lower.shape[0], 6))
+    harmonic_active, harmonic_rest, harmonic_amplitude, harmonic_omega = harmonic
+    free_dof = body[0]
+    split = multirate[0] > 0
     for step in range(count + 1):
         if harmonic_active:
             t = t0 + step * h
@@ -406,72 +415,43 @@ def integrate_compiled(
                     u[j] = harmonic_amplitude[j] * harmonic_omega * cosine
         if step == count:
             break
-        if fast_count > 0:
-            for c in range(ns):
-                slow_stretch[c, 0] = stretch[slow_index[c], 0]
-                slow_stretch[c, 1] = stretch[slow_index[c], 1]
-                slow_slipping[c] = slipping[slow_index[c]]
-            evaluate_compiled(
-                q, u, *slow_model, slow_stretch, slow_slipping, h, wrench, slow_new_stretch,
-                slow_new_slipping, slow_normal_force, slow_friction, slow_point,
-                slow_spring_wrench, rotation, external,
-            )  # fmt: skip
-            multirate_window(
-                h, fast_count, q, u, wrench, rotation, free_dof, fast_body, inertia,
-                inertia_inverse, mass, spins, fast_model, stretch, slipping, fast_index,
-            )  # fmt: skip
-            for c in range(ns):
-                stretch[slow_index[c], 0] = slow_new_stretch[c, 0]
-                stretch[slow_index[c], 1] = slow_new_stretch[c, 1]
-                slipping[slow_index[c]] = slow_new_slipping[c]
-            continue
-        evaluate_compiled(
-            q,
-            u,
-            reference_position,
-            mass,
-            spins,
-            gravity,
-            s_lower,
-            s_upper,
-            s_base_lower,
-            s_base_upper,
-            s_stiffness,
-            s_free,
-            c_point_body,
-            c_plane_body,
-            c_point_local,
-            c_plane_local,
-            c_normal_local,
-            c_tangent_local,
-            c_stiffness,
-            c_damping,
-            c_mu_static,
-            c_mu_kinetic,
-            c_exponent,
-            c_stribeck_velocity,
-            c_stick_stiffness,
-            c_stick_damping,
-            c_friction_enabled,
-            c_damping_enabled,
-            stretch,
-            slipping,
-            h,
-            wrench,
-            new_stretch,
-            new_slipping,
-            normal_force,
-            friction,
-            point,
-            spring_wrench,
-            rotation,
-            external,
+        evaluate_elements(q, u, model, multirate, stretch, slipping, h, external, split, ws)
+        advance_elements(h, q, u, body, multirate, stretch, slipping, ws)
+
+
+def step_workspace(nb: int, n_contacts: int, n_springs: int, multirate: tuple) -> tuple:
+    """The compiled loops' preallocated arrays, made once per model (their shapes depend
+    on the body and element counts and the multi-rate split only): (full, slow, window).
+    full: wrench (nb, 6), rotation, new stretch, new slipping, normal force, friction,
+    contact point, spring wrench of every element; slow: the slow elements' gathered
+    stretch and slipping, then the same outputs; window: multirate_window's arrays."""
+    fast_index, slow_index = multirate[4], multirate[5]
+    n_fast_springs, n_slow_springs = multirate[3][4].shape[0], multirate[2][4].shape[0]
+
+    def outputs(n, springs):
+        return (
+            np.empty((n, 2)),
+            np.empty(n, dtype=np.bool_),
+            np.empty(n),
+            np.empty((n, 2)),
+            np.empty((n, 3)),
+            np.empty((springs, 6)),
         )
-        advance_compiled(h, q, u, wrench, free_dof, inertia, inertia_inverse, mass, spins)
-        for c in range(n):
-            stretch[c, 0] = new_stretch[c, 0]
-            stretch[c, 1] = new_stretch[c, 1]
-            slipping[c] = new_slipping[c]
+
+    ns, nf, dof = slow_index.shape[0], fast_index.shape[0], 6 * nb
+    full = (np.empty((nb, 6)), np.empty((nb, 3, 3))) + outputs(n_contacts, n_springs)
+    slow = (np.empty((ns, 2)), np.empty(ns, dtype=np.bool_)) + outputs(ns, n_slow_springs)
+    window = (
+        (np.empty((nf, 2)), np.empty(nf, dtype=np.bool_))
+        + outputs(nf, n_fast_springs)
+        # f_wrench, f_rotation, the zero external wrench, total, force and moment sums
+        + (np.empty((nb, 6)), np.empty((nb, 3, 3)), np.zeros((nb, 6)), np.empty((nb, 6)))
+        + (np.empty((nb, 3)), np.empty((nb, 3)))
+        # fast_free, slow_free, other; q0, u0, q_pred, u_pred, q_end
+        + tuple(np.empty(dof, dtype=np.bool_) for _ in range(3))
+        + tuple(np.empty(dof) for _ in range(5))
+    )
+    return full, slow, window
 
 
 @njit(cache=True)
@@ -521,8 +501,8 @@ def advance_compiled(h, q, u, wrench, free_dof, inertia, inertia_inverse, mass, 
 
 @njit(cache=True)
 def multirate_window(
-    step, cycles, q, u, wrench, rotation, free_dof, fast_body, inertia, inertia_inverse, mass,
-    spins, fast_model, stretch, slipping, fast_index,
+    step, cycles, q, u, wrench, rotation, body, fast_body, fast_model, stretch, slipping,
+    fast_index, work,
 ):  # fmt: skip
     """One multi-rate step of length ``step`` (H) in place: the fast bodies (``fast_body``:
     bolsters and wedges) and the forces of the fast elements (every contact and spring group
@@ -554,39 +534,35 @@ def multirate_window(
 
     With cycles = 1 this is the semi-implicit Euler step H (same operations, round-off
     apart). Friction states of the slow contacts are the caller's (updated with dt = H).
+    ``body``: system.MultibodySystem.body_arrays; ``work``: the window part of
+    ``step_workspace`` (every array this needs, made once per model).
     """
+    free_dof, inertia, inertia_inverse, mass, spins = body
     nb = mass.shape[0]
     dof = q.shape[0]
     h = step / cycles
     nf = fast_index.shape[0]
-    f_stretch = np.empty((nf, 2))
-    f_slipping = np.empty(nf, dtype=np.bool_)
-    new_stretch = np.empty((nf, 2))
-    new_slipping = np.empty(nf, dtype=np.bool_)
-    normal_force = np.empty(nf)
-    friction = np.empty((nf, 2))
-    point = np.empty((nf, 3))
-    spring_wrench = np.empty((fast_model[4].shape[0], 6))
-    f_wrench = np.empty((nb, 6))
-    f_rotation = np.empty((nb, 3, 3))
-    no_external = np.zeros((nb, 6))
-    total = np.zeros((nb, 6))
-    force_sum = np.zeros((nb, 3))
-    moment_sum = np.zeros((nb, 3))
-    fast_free = np.empty(dof, dtype=np.bool_)
-    slow_free = np.empty(dof, dtype=np.bool_)
-    other = np.empty(dof, dtype=np.bool_)
+    # step_workspace's window arrays: nothing is allocated per call
+    f_stretch, f_slipping, new_stretch, new_slipping, normal_force, friction = work[:6]
+    point, spring_wrench, f_wrench, f_rotation, no_external, total = work[6:12]
+    force_sum, moment_sum, fast_free, slow_free, other = work[12:17]
+    q0, u0, q_pred, u_pred, q_end = work[17:22]
     for i in range(nb):
+        for k in range(3):
+            force_sum[i, k] = 0.0
+            moment_sum[i, k] = 0.0
         for k in range(6):
+            total[i, k] = 0.0
             fast_free[6 * i + k] = fast_body[i] and free_dof[6 * i + k]
             slow_free[6 * i + k] = (not fast_body[i]) and free_dof[6 * i + k]
             # rows the sub-cycles do not advance: other bodies and prescribed ones (a
             # prescribed bolster of a rig moves on its predicted path as well)
             other[6 * i + k] = (not fast_body[i]) or (not free_dof[6 * i + k])
-    q0 = q.copy()
-    u0 = u.copy()
-    q_pred = q.copy()
-    u_pred = u.copy()
+    for j in range(dof):
+        q0[j] = q[j]
+        u0[j] = u[j]
+        q_pred[j] = q[j]
+        u_pred[j] = u[j]
     for cycle in range(cycles):
         if cycle > 0:
             fraction = cycle / cycles
@@ -634,7 +610,8 @@ def multirate_window(
         if other[j]:
             q[j] = q0[j]
             u[j] = u0[j]
-    q_end = q_pred.copy()
+    for j in range(dof):
+        q_end[j] = q_pred[j]
     for i in range(nb):
         if fast_body[i]:
             continue
