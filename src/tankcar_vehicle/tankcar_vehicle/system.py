@@ -34,9 +34,12 @@ from .kinematics import angle_rates, cross3, rotation_matrices
 
 
 def same_array(a: np.ndarray, b: np.ndarray) -> bool:
-    """``np.array_equal(a, b)`` for two numpy arrays (same shape, every element equal, NaN
-    never equal), without its argument conversion (called several times a macro step)."""
-    return a.shape == b.shape and bool((a == b).all())
+    """The two numpy arrays hold the same bits: same shape, dtype and bytes (the test of a
+    remembered evaluation, whose result is exactly that of the same bits; stricter than
+    ``np.array_equal`` only where it does not matter: -0.0 and 0.0 differ). A byte
+    comparison costs a quarter of ``(a == b).all()`` on these small arrays, and it is made
+    eight times a macro step."""
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
 class SystemStateError(ValueError):

@@ -294,8 +294,13 @@ class TrackFrame:
         self._route_x = np.concatenate((self.body_x, self.point_x))
         self._slices_fixed = self._layout()
         self._accel = None
+        self._step_arrays = None
         #: _prepare_step with track_kernel.prepare_step (False: its numpy form)
         self.use_compiled = track_kernel.AVAILABLE
+        #: with ``use_compiled``: start_step's route evaluation, _prepare_step and the step's
+        #: compiled_arrays in one call (track_kernel.frame_step); False: the Python sequence
+        #: _relative_route, _prepare_step, compiled_arrays (the oracle it is tested against)
+        self.compiled_start_step = True
 
     def _check_window(self, window: float | None) -> float:
         """Length 2a of the moving-average window of the frame's path (module docstring):
@@ -355,6 +360,9 @@ class TrackFrame:
         self.cant_memory.add(values["s"][front], phi[front])
         self.t0, self.distance, self.speed, self.acceleration = t, distance, speed, acceleration
         self.values = values
+        if self.use_compiled and self.compiled_start_step:
+            self._start_step_compiled()
+            return
         kappa, slope, heading, offset = self._relative_route(self._route_x)  # bodies, points
         nb = self.body_x.size
         self._body_heading, self._body_offset = heading[:nb], offset[:nb]
@@ -362,6 +370,66 @@ class TrackFrame:
         self._body_kappa, self._point_kappa = kappa[:nb], kappa[nb:]
         self._body_kappa_slope, self._point_kappa_slope = slope[:nb], slope[nb:]
         self._prepare_step()
+        self._cache_t = None
+
+    def _start_step_compiled(self) -> None:
+        """_relative_route, the attributes start_step sets from it, _prepare_step and the
+        step's compiled_arrays in one numba call (track_kernel.frame_step; same formulas,
+        same results bit for bit: test_vehicle_track_glue.py)."""
+        if self._step_arrays is None:  # scratch and outputs, made once per frame
+            nx = self._route_x.size
+            route = np.empty((4, nx))
+            nb = self.body_x.size
+            self._step_arrays = (np.empty((12, nx + 2)), route, np.empty(5))
+            self._body_kappa, self._point_kappa = route[0, :nb], route[0, nb:]
+            self._body_kappa_slope, self._point_kappa_slope = route[1, :nb], route[1, nb:]
+            self._body_heading, self._point_heading = route[2, :nb], route[2, nb:]
+            self._body_offset, self._point_offset = route[3, :nb], route[3, nb:]
+            self._offsets = np.array(
+                [self._slices_fixed[name].start for name in track_kernel.FRAME_OFFSETS],
+                dtype=np.int64,
+            )
+        scratch, route, path = self._step_arrays
+        val, v, a = self.values, self.speed, self.acceleration
+        size = self._slices_fixed["irregularity"].stop
+        base, rate, accel = np.empty(size), np.empty(size), np.empty(size)
+        scalars = np.empty(len(track_kernel.FRAME_SCALARS))
+        m, c = self.memory, self.cant_memory
+        track_kernel.frame_step(
+            (m._s, m._kappa, m._heading, m._lateral, m._third, m.count),
+            (c._s, c._kappa, c._heading, c._lateral, c._third, c.count),
+            float(self.distance),
+            0.5 * self.frame_window,
+            self._route_x,
+            self.body_x.size,
+            val["curvature"],
+            val["curvature_rate"],
+            val["cant"],
+            val["cant_rate"],
+            np.array([val[f] for f in IRREGULARITY_FIELDS]),
+            np.array([val[r] for r in IRREGULARITY_RATE_FIELDS]),
+            float(v),
+            float(a),
+            self.rail_centre_distance,
+            self.body_x,
+            self.point_x,
+            self._order,
+            float(self.t0),
+            self.gravity,
+            self._slices_fixed["point_d_psi"].start,
+            scratch,
+            route,
+            path,
+            base,
+            rate,
+            accel,
+            scalars,
+        )
+        self.path = dict(zip(FRAME_PATH_FIELDS, path.tolist(), strict=True))
+        self._slices = self._slices_fixed
+        self._base, self._rate, self._accel = base, rate, accel
+        self._car = tuple(float(scalars[i]) for i in (4, 5, 6, 7, 11))
+        self._compiled = (scalars, base, rate, accel, self._offsets)
         self._cache_t = None
 
     def _relative_route(self, x: np.ndarray) -> tuple[np.ndarray, ...]:

@@ -644,3 +644,95 @@ def prepare_step(
         for f in range(irregularity.shape[0]):
             base[k + irregularity.shape[0] * j + f] = irregularity[f, j]
             rate[k + irregularity.shape[0] * j + f] = irregularity_rate[f, j]
+
+
+@njit(cache=True)
+def relative_route(memory, cant_memory, s_c, a, x, scratch, out, path):
+    """TrackFrame._relative_route (same formulas, same operation order) on the route
+    memories (``memory``, ``cant_memory``: (S, K, H, Y, Z, count) of RouteMemory): the
+    frame's path at the car body point into ``path`` (FRAME_PATH_FIELDS) and, at the nominal
+    positions x, the route's curvature, its derivative in s, the heading and the lateral
+    offset relative to F into the rows of ``out`` (4, len(x)). ``scratch``: (12, len(x) + 2)."""
+    S, K, H, Y, Z, n = memory
+    S, K, H, Y, Z = S[:n], K[:n], H[:n], Y[:n], Z[:n]
+    CS, CK, CH, CY, CZ, cn = cant_memory
+    CS, CK, CH, CY, CZ = CS[:cn], CK[:cn], CH[:cn], CY[:cn], CZ[:cn]
+    nx = x.shape[0]
+    s, value, first = scratch[0], scratch[1], scratch[2]
+    second, third, slope = scratch[3], scratch[4], scratch[5]
+    c_s, c_value, c_first = scratch[6, :2], scratch[7, :2], scratch[8, :2]
+    c_second, c_third, c_slope = scratch[9, :2], scratch[10, :2], scratch[11, :2]
+    if a == 0.0:  # F on the route itself
+        c_s[0] = s_c
+        route_evaluate_all(
+            S, K, H, Y, Z, c_s[:1], value[:1], first[:1], second[:1], third[:1], slope[:1]
+        )
+        kappa0, heading0, lateral0, slope0 = value[0], first[0], second[0], slope[0]
+        route_evaluate_all(
+            CS, CK, CH, CY, CZ, c_s[:1], c_value[:1], c_first[:1], c_second[:1], c_third[:1],
+            c_slope[:1],
+        )  # fmt: skip
+        path[0], path[1], path[2], path[3], path[4] = kappa0, slope0, c_value[0], c_slope[0], 0.0
+        for i in range(nx):
+            s[i] = s_c + x[i]
+        route_evaluate_all(
+            S, K, H, Y, Z, s[:nx], value[:nx], first[:nx], second[:nx], third[:nx], slope[:nx]
+        )
+        for i in range(nx):
+            out[0, i] = value[i]
+            out[1, i] = slope[i]
+            out[2, i] = first[i] - heading0
+            out[3, i] = second[i] - lateral0 - x[i] * heading0
+        return
+    s[0], s[1] = s_c - a, s_c + a
+    for i in range(nx):
+        s[2 + i] = s_c + x[i]
+    # one evaluation of the route memory for the window ends and the positions x
+    route_evaluate_all(S, K, H, Y, Z, s, value, first, second, third, slope)
+    c_s[0], c_s[1] = s[0], s[1]
+    route_evaluate_all(CS, CK, CH, CY, CZ, c_s, c_value, c_first, c_second, c_third, c_slope)
+    width = 2.0 * a
+    heading_bar = (second[1] - second[0]) / width
+    lateral_bar = (third[1] - third[0]) / width
+    path[0] = (first[1] - first[0]) / width
+    path[1] = (value[1] - value[0]) / width
+    path[2] = (c_first[1] - c_first[0]) / width
+    path[3] = (c_value[1] - c_value[0]) / width
+    path[4] = (c_slope[1] - c_slope[0]) / width
+    for i in range(nx):
+        out[0, i] = value[2 + i]
+        out[1, i] = slope[2 + i]
+        out[2, i] = first[2 + i] - heading_bar
+        out[3, i] = second[2 + i] - lateral_bar - x[i] * heading_bar
+
+
+@njit(cache=True)
+def frame_step(
+    memory, cant_memory, s_c, half_window, route_x, n_b, curvature, curvature_rate, cant,
+    cant_rate, irregularity, irregularity_rate, speed, acceleration, rail_centre_distance,
+    body_x, point_x, order, t0, gravity, d_psi_start, scratch, route, path, base, rate, accel,
+    scalars,
+):  # fmt: skip
+    """The compiled part of TrackFrame.start_step, after the TrackInput is checked and the
+    route memories extended: ``relative_route`` (the frame's path and the bodies' and
+    points' route quantities relative to F, into ``path`` and ``route``), ``prepare_step``
+    (the packed base, rate, accel arrays) and the FRAME_SCALARS of the step into
+    ``scalars`` (TrackFrame.compiled_arrays), in one call with the expressions of the
+    Python forms (TrackFrame._relative_route, _prepare_step, compiled_arrays)."""
+    relative_route(memory, cant_memory, s_c, half_window, route_x, scratch, route, path)
+    v, a = speed, acceleration
+    kappa_c, kappa_rate_c = path[0], v * path[1]
+    phi_c, phi_rate_c = path[2], v * path[3]
+    phi_acc_c = a * path[3] + v * v * path[4]
+    prepare_step(
+        curvature, curvature_rate, cant, cant_rate, irregularity, irregularity_rate, v,
+        rail_centre_distance, body_x, point_x, order, route[2, :n_b], route[3, :n_b],
+        route[2, n_b:], route[3, n_b:], route[0, :n_b], route[0, n_b:], route[1, :n_b],
+        route[1, n_b:], a, kappa_c, path[1], phi_c, phi_rate_c, phi_acc_c, base, rate, accel,
+    )  # fmt: skip
+    scalars[0], scalars[1], scalars[2], scalars[3] = t0, 1.0, v, a
+    scalars[4], scalars[5], scalars[6], scalars[7] = kappa_c, kappa_rate_c, phi_c, phi_rate_c
+    scalars[8] = gravity
+    scalars[9] = base[d_psi_start + 4]  # the car body point (track_frame.CAR_BODY_POINT)
+    scalars[10] = rate[d_psi_start + 4]
+    scalars[11] = phi_acc_c

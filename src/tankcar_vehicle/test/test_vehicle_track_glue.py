@@ -40,10 +40,11 @@ CROSSOVER = {
 WHEEL_FIELDS = ("vertical_force", "lateral_force", "longitudinal_creep_force")
 
 
-def _run(integrator: str, reuse: bool, duration_s: float = 0.1):
+def _run(integrator: str, reuse: bool, duration_s: float = 0.1, compiled_start=True):
     car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded", "integrator": integrator})
     assert car.use_fused
     car.system.reuse_step_arrays = reuse
+    car.frame.compiled_start_step = compiled_start
     rows = []
 
     def observe(k, c):
@@ -81,6 +82,56 @@ def test_reused_step_arrays_give_bit_identical_runs(integrator):
         assert np.array_equal(a, b)
 
 
+@pytest.mark.parametrize("integrator", ["symplectic_euler", "multirate"])
+def test_compiled_frame_step_gives_bit_identical_runs(integrator):
+    """TrackFrame.start_step's route evaluation, step preparation and frame scalars in one
+    compiled call (track_kernel.frame_step) against the Python sequence it replaces
+    (_relative_route, _prepare_step, compiled_arrays; ``compiled_start_step = False``): the
+    same 0.1 s through the kick, every output and the end state equal exactly."""
+    compiled, python = _run(integrator, True), _run(integrator, True, compiled_start=False)
+    assert np.abs(compiled[0][:, :8]).max() > 1e4
+    for a, b in zip(compiled, python, strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_compiled_frame_step_equals_the_python_sequence_in_a_canted_curve():
+    """Frame by frame in a canted, decelerated transition and with F on the route itself
+    (frame_window 0): the packed base, rate, accel arrays, the frame scalars, the path and
+    the bodies' route quantities of frame_step equal those of the Python sequence exactly."""
+    from tankcar_vehicle.track_frame import TrackFrame
+
+    body_x = np.array([4.565, 0.0, -4.565, 5.49, 3.64, -3.64, -5.49])
+    point_x = np.array([5.49, 3.64, -3.64, -5.49, 0.0])
+    for window in (None, 0.0):
+        frames = [TrackFrame(body_x, point_x, frame_window=window) for _ in range(2)]
+        frames[1].compiled_start_step = False
+        for k in range(40):
+            s_c = 20.0 + 0.5 * k
+            s = s_c + point_x
+            ramp = np.clip((s - 25.0) / 10.0, 0.0, 1.0)  # a 10 m transition into 1/600 m
+            record = dict(
+                distance=s_c, speed=17.0 - 0.02 * k, acceleration=-0.4,
+                s=s, curvature=ramp / 600.0, curvature_rate=np.full(5, 17.0 / 6000.0),
+                cant=0.07 * ramp, cant_rate=np.full(5, 0.119), **{
+                    f"{d}_irregularity{rate}_{side}": 1e-3 * np.sin(s + j)
+                    for j, (d, side, rate) in enumerate(
+                        (d, side, rate) for d in ("lateral", "vertical")
+                        for side in ("left", "right") for rate in ("", "_rate")
+                    )
+                },
+            )  # fmt: skip
+            for frame in frames:
+                frame.start_step(0.002 * k, record)
+            compiled, python = (frame.compiled_arrays() for frame in frames)
+            for a, b in zip(compiled, python, strict=True):
+                assert np.array_equal(a, b)
+            assert frames[0].path == frames[1].path
+            assert frames[0]._car == frames[1]._car
+            for name in ("_body_heading", "_point_offset", "_body_kappa_slope"):
+                assert np.array_equal(getattr(frames[0], name), getattr(frames[1], name))
+        assert abs(frames[0].path["cant_angle"]) > 1e-3  # the transition is in it
+
+
 def test_whole_model_arrays_equal_the_indexed_form_with_the_same_numba_types():
     """kernel_model_arrays() hands out the arrays themselves: the same values and numba
     types (no recompilation) as indexing every element."""
@@ -114,3 +165,20 @@ def test_reused_split_follows_a_change_and_hands_out_copies():
     only_wedges = system.fast_bodies()
     assert only_wedges.sum() == sum("wedge" in n for n in names) < expected.sum()
     assert system.multirate_partition()[0].size < fast_c.size
+
+
+def test_same_array_is_a_bit_for_bit_comparison():
+    """system.same_array, the test of a remembered evaluation: True only for the same
+    shape, dtype and bits."""
+    from tankcar_vehicle.system import same_array
+
+    a = np.linspace(-1.0, 1.0, 114)
+    assert same_array(a, a.copy())
+    b = a.copy()
+    b[57] = np.nextafter(b[57], 2.0)  # one ulp
+    assert not same_array(a, b)
+    assert not same_array(a, a[:-1])
+    assert not same_array(a.reshape(2, 57), a.reshape(57, 2))
+    assert not same_array(np.zeros(3), np.zeros(3, dtype=np.float32))
+    flags = np.array([True, False, True])
+    assert same_array(flags, flags.copy()) and not same_array(flags, ~flags)
