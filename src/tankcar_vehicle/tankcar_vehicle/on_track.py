@@ -292,7 +292,7 @@ class TankCarOnTrack:
             raise RuntimeError("fused on-track loop: every body must be free (no prescribed)")
         kern = self.contact._kernel
         multirate = system.multirate_arrays(self.vehicle.integrator.fast_cycles(h))
-        end, track_ws, guide = self._fused_arrays()
+        end, guide = self._fused_arrays()
         status, step = track_kernel.integrate_on_track(
             count,
             h,
@@ -310,8 +310,6 @@ class TankCarOnTrack:
             (kern.table, kern.consts, kern.hertz_table, kern.kalker_table, kern.cells, kern.strips),
             guide,
             multirate,
-            system.step_workspace(multirate),
-            track_ws,
             tuple(end.values()),
         )
         if status != 0:
@@ -339,10 +337,10 @@ class TankCarOnTrack:
         self._evaluated_state, self._evaluated_rates = q.copy(), u.copy()
 
     def _fused_arrays(self) -> tuple:
-        """(end arrays, track_kernel.track_workspace, guide row) of the fused loop, made once
-        per car. The end arrays are the loop's final evaluation, which the outputs read
-        (``remember_evaluation``, ``coupling.last_result``): they hold the last step's and
-        are overwritten by the next one."""
+        """(end arrays, guide row) of the fused loop, made once per car. The end arrays are
+        the loop's final evaluation, which the outputs read (``remember_evaluation``,
+        ``coupling.last_result``): they hold the last step's and are overwritten by the
+        next one."""
         if self._fused is None:
             system = self.system
             nb, n, w = system.bodies.count, system.contacts.count, self.wheelset_index.size
@@ -359,10 +357,8 @@ class TankCarOnTrack:
                 spring_wrench=np.empty((system.springs.count, 6)),
                 energy=np.empty(1),
             )
-            packed = self.frame.compiled_arrays()[1].shape[0]
-            track_ws = track_kernel.track_workspace(nb, w, packed, RESULT_WIDTH)
-            self._fused = (end, track_ws, np.empty(len(track_kernel.GUIDE_FIELDS)))
-        guide, row = self.guide, self._fused[2]
+            self._fused = (end, np.empty(len(track_kernel.GUIDE_FIELDS)))
+        guide, row = self.guide, self._fused[1]
         row[:] = (guide.index, guide._reference_x, guide.stiffness, guide.damping)
         return self._fused
 

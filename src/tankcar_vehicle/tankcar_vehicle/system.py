@@ -572,7 +572,6 @@ class MultibodySystem:
                 motion.omega if harmonic else 0.0,
             ),
             multirate,
-            self.step_workspace(multirate),
         )
 
     def body_arrays(self) -> tuple:
@@ -582,9 +581,10 @@ class MultibodySystem:
         return (self.free_dof, b.inertia, b.inertia_inverse, b.mass, b.spins)
 
     def step_workspace(self, multirate: tuple) -> tuple:
-        """kernel.step_workspace for this model and ``multirate``'s split, made once and
-        reused while the body and element counts and the split's sizes stay the same (the
-        arrays are scratch: every loop writes them before it reads them)."""
+        """kernel.step_workspace for this model and ``multirate``'s split, for the Python
+        sub-step loop's multi-rate windows (``advance_multirate``): made once and reused
+        while the body and element counts and the split's sizes stay the same (the arrays
+        are scratch: every window writes them before it reads them)."""
         key = (
             self.bodies.count,
             self.contacts.count,

@@ -24,7 +24,7 @@ from .elements.kernel import AVAILABLE, njit
 from .elements.kernel import _rotation as _element_rotation
 
 if AVAILABLE:
-    from .elements.kernel import advance_elements, evaluate_elements
+    from .elements.kernel import advance_elements, evaluate_elements, step_workspace
     from .wheelrail.kernel import _evaluate as wheelrail_evaluate
 
 
@@ -198,7 +198,7 @@ def frame_motion(tau, scalars, omega, omega_dot, origin_acceleration, gravity_di
 @njit(cache=True)
 def integrate_on_track(
     count, h, q, u, t_start, t_end, body, model, stretch, slipping, external, frame,
-    wheelsets, wheelrail, guide, multirate, ws, track_ws, end,
+    wheelsets, wheelrail, guide, multirate, end,
 ):  # fmt: skip
     """``count`` semi-implicit Euler sub-steps of the car on the track, all compiled.
 
@@ -218,8 +218,9 @@ def integrate_on_track(
     ``model`` (kernel_model_arrays), ``frame`` (TrackFrame.compiled_arrays: scalars, base,
     rate, accel, offsets), ``wheelsets`` (index, nominal x, rolling radius), ``wheelrail``
     (the wheel-rail kernel's tables), ``guide`` (GUIDE_FIELDS), ``multirate``
-    (multirate_arrays), ``ws`` (elements.kernel.step_workspace), ``track_ws``
-    (``track_workspace``), ``end`` (``end_arrays``): nothing is allocated here.
+    (multirate_arrays), ``end`` (the car's end-evaluation arrays); the scratch arrays are
+    made once for the call (elements.kernel.step_workspace, ``track_workspace``): no
+    sub-step allocates.
 
     After the loop the final state is evaluated once more with dt = 0 (what the outputs
     evaluate: tank accelerations, wheel-rail forces) into ``end``, frame at ``t_end``. q, u,
@@ -231,6 +232,11 @@ def integrate_on_track(
     wheelset_index, nominal_x, rolling_radius = wheelsets
     wr_table, wr_consts, wr_hertz, wr_kalker, wr_cells, wr_strips = wheelrail
     reference_position, mass, spins = model[0], model[1], model[2]
+    # scratch made here, once per call (elements.kernel.step_workspace's note)
+    ws = step_workspace(mass.shape[0], stretch.shape[0], model[4].shape[0], multirate)
+    track_ws = track_workspace(
+        mass.shape[0], wheelsets[0].shape[0], frame[1].shape[0], end[2].shape[1]
+    )
     inertia = body[1]
     full = ws[0]
     wrench, rotation = full[0], full[1]
@@ -356,22 +362,21 @@ def integrate_on_track(
     return 0, count
 
 
-def track_workspace(nb: int, wheelsets: int, packed: int, result_width: int) -> tuple:
-    """integrate_on_track's own preallocated arrays (made once per car): the bodies'
-    kinematics and extra terms, the frame state, the five TrackInput points' local frames
-    and track values, the wheelsets' poses, rates, track rows, local rotations, speeds and
-    packed wheel-rail results."""
-    points = 5
+@njit(cache=True)
+def track_workspace(nb, wheelsets, packed, result_width):
+    """integrate_on_track's own scratch arrays: the bodies' kinematics and extra terms, the
+    frame state, the five TrackInput points' local frames and track values, the
+    wheelsets' poses, rates, track rows, local rotations, speeds and packed results."""
+    p, w = 5, wheelsets
     return (
-        tuple(np.empty((nb, 3)) for _ in range(5))  # position .. omega_world
-        + (np.empty((nb, 6)), np.zeros((nb, 6)), np.empty((nb, 6)))  # extra, coupling, transport
-        + tuple(np.empty(3) for _ in range(4))  # omega .. gravity_difference
-        + (np.empty(packed),)
-        + tuple(np.empty(points) for _ in range(7))  # d_phi .. curvature
-        + (np.empty((points, 4)), np.empty((points, 4)))  # irregularity (rate)
-        + (np.empty((wheelsets, 6)), np.empty((wheelsets, 6)), np.empty((wheelsets, 9)))
-        + (np.empty((wheelsets, 3, 3)), np.empty(wheelsets), np.empty((wheelsets, result_width)))
-    )
+        np.empty((nb, 3)), np.empty((nb, 3)), np.empty((nb, 3)), np.empty((nb, 3)),
+        np.empty((nb, 3)), np.empty((nb, 6)), np.zeros((nb, 6)), np.empty((nb, 6)),
+        np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(packed),
+        np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty(p),
+        np.empty(p), np.empty((p, 4)), np.empty((p, 4)),
+        np.empty((w, 6)), np.empty((w, 6)), np.empty((w, 9)), np.empty((w, 3, 3)),
+        np.empty(w), np.empty((w, result_width)),
+    )  # fmt: skip
 
 
 # ---- outputs at the end of a macro step ----------------------------------------------------------

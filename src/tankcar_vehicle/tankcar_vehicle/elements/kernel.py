@@ -12,8 +12,9 @@ semi-implicit Euler update or the multi-rate window, and the friction state). Th
 ``integrate_compiled`` calls the two in a row; the car on the track
 (track_kernel.integrate_on_track) adds its wheel-rail, guide and frame transport terms
 between them. The loops take the model as a few tuples built once (``body``: the bodies'
-arrays, ``model``: kernel_model_arrays, ``multirate``: the split) and one preallocated
-workspace (``step_workspace``), so nothing is allocated per sub-step or per call.
+arrays, ``model``: kernel_model_arrays, ``multirate``: the split) and make their scratch
+arrays once per call (``step_workspace``), so no sub-step and no multi-rate window
+allocates.
 If numba is not importable, ``AVAILABLE`` is False and the numpy path is used.
 """
 
@@ -331,7 +332,7 @@ def _add_point_force(wrench, position, body, point, force, sign):
     wrench[body, 5] += sign * (r0 * force[1] - r1 * force[0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def evaluate_elements(q, u, model, multirate, stretch, slipping, dt, external, split, ws):
     """The element part of a sub-step's forces (every loop's shared first half): into the
     workspace's ``wrench`` (world force, body-frame moment) and ``rotation``,
@@ -357,7 +358,7 @@ def evaluate_elements(q, u, model, multirate, stretch, slipping, dt, external, s
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance_elements(h, q, u, body, multirate, stretch, slipping, ws):
     """The shared second half of a sub-step, on the workspace's ``wrench`` (every force at
     t_n, moments in the body frame) and ``rotation`` of ``evaluate_elements``: with a
@@ -388,7 +389,7 @@ def advance_elements(h, q, u, body, multirate, stretch, slipping, ws):
 
 @njit(cache=True)
 def integrate_compiled(
-    count, h, q, u, t0, body, model, stretch, slipping, external, harmonic, multirate, ws
+    count, h, q, u, t0, body, model, stretch, slipping, external, harmonic, multirate
 ):
     """``count`` semi-implicit Euler sub-steps (integrator.py) entirely in compiled code:
     the rig loop, ``evaluate_elements`` then ``advance_elements`` per sub-step (the car on
@@ -400,10 +401,11 @@ def integrate_compiled(
     place. ``body``: system.MultibodySystem.body_arrays; ``model``: kernel_model_arrays;
     ``multirate`` (multirate_arrays): with its sub-cycle count > 0 each sub-step is a
     ``multirate_window`` (bolsters and wedges sub-cycled); 0: the semi-implicit Euler
-    sub-step. ``ws``: step_workspace (nothing is allocated here).
+    sub-step. The scratch arrays are made once for the call (``step_workspace``).
     """
     harmonic_active, harmonic_rest, harmonic_amplitude, harmonic_omega = harmonic
     free_dof = body[0]
+    ws = step_workspace(model[1].shape[0], stretch.shape[0], model[4].shape[0], multirate)
     split = multirate[0] > 0
     for step in range(count + 1):
         if harmonic_active:
@@ -419,38 +421,41 @@ def integrate_compiled(
         advance_elements(h, q, u, body, multirate, stretch, slipping, ws)
 
 
-def step_workspace(nb: int, n_contacts: int, n_springs: int, multirate: tuple) -> tuple:
-    """The compiled loops' preallocated arrays, made once per model (their shapes depend
-    on the body and element counts and the multi-rate split only): (full, slow, window).
-    full: wrench (nb, 6), rotation, new stretch, new slipping, normal force, friction,
-    contact point, spring wrench of every element; slow: the slow elements' gathered
-    stretch and slipping, then the same outputs; window: multirate_window's arrays."""
+@njit(cache=True)
+def step_workspace(nb, n_contacts, n_springs, multirate):
+    """The compiled loops' scratch arrays, made once at the start of a loop's call (their
+    shapes depend on the body and element counts and the multi-rate split only), so that
+    no sub-step and no multirate_window allocates: (full, slow, window). full: wrench
+    (nb, 6), rotation, new stretch, new slipping, normal force, friction, contact point,
+    spring wrench of every element; slow: the slow elements' gathered stretch and slipping,
+    then the same outputs; window: multirate_window's arrays. Made inside the compiled
+    loop, not handed in from Python: arrays the loop allocates itself are known not to
+    overlap (measured: the sub-step loop ran 7-12 % slower on arrays passed in)."""
     fast_index, slow_index = multirate[4], multirate[5]
     n_fast_springs, n_slow_springs = multirate[3][4].shape[0], multirate[2][4].shape[0]
-
-    def outputs(n, springs):
-        return (
-            np.empty((n, 2)),
-            np.empty(n, dtype=np.bool_),
-            np.empty(n),
-            np.empty((n, 2)),
-            np.empty((n, 3)),
-            np.empty((springs, 6)),
-        )
-
     ns, nf, dof = slow_index.shape[0], fast_index.shape[0], 6 * nb
-    full = (np.empty((nb, 6)), np.empty((nb, 3, 3))) + outputs(n_contacts, n_springs)
-    slow = (np.empty((ns, 2)), np.empty(ns, dtype=np.bool_)) + outputs(ns, n_slow_springs)
+    full = (
+        np.empty((nb, 6)), np.empty((nb, 3, 3)), np.empty((n_contacts, 2)),
+        np.empty(n_contacts, dtype=np.bool_), np.empty(n_contacts), np.empty((n_contacts, 2)),
+        np.empty((n_contacts, 3)), np.empty((n_springs, 6)),
+    )  # fmt: skip
+    slow = (
+        np.empty((ns, 2)), np.empty(ns, dtype=np.bool_), np.empty((ns, 2)),
+        np.empty(ns, dtype=np.bool_), np.empty(ns), np.empty((ns, 2)), np.empty((ns, 3)),
+        np.empty((n_slow_springs, 6)),
+    )  # fmt: skip
     window = (
-        (np.empty((nf, 2)), np.empty(nf, dtype=np.bool_))
-        + outputs(nf, n_fast_springs)
+        np.empty((nf, 2)), np.empty(nf, dtype=np.bool_), np.empty((nf, 2)),
+        np.empty(nf, dtype=np.bool_), np.empty(nf), np.empty((nf, 2)), np.empty((nf, 3)),
+        np.empty((n_fast_springs, 6)),
         # f_wrench, f_rotation, the zero external wrench, total, force and moment sums
-        + (np.empty((nb, 6)), np.empty((nb, 3, 3)), np.zeros((nb, 6)), np.empty((nb, 6)))
-        + (np.empty((nb, 3)), np.empty((nb, 3)))
+        np.empty((nb, 6)), np.empty((nb, 3, 3)), np.zeros((nb, 6)), np.empty((nb, 6)),
+        np.empty((nb, 3)), np.empty((nb, 3)),
         # fast_free, slow_free, other; q0, u0, q_pred, u_pred, q_end
-        + tuple(np.empty(dof, dtype=np.bool_) for _ in range(3))
-        + tuple(np.empty(dof) for _ in range(5))
-    )
+        np.empty(dof, dtype=np.bool_), np.empty(dof, dtype=np.bool_),
+        np.empty(dof, dtype=np.bool_), np.empty(dof), np.empty(dof), np.empty(dof),
+        np.empty(dof), np.empty(dof),
+    )  # fmt: skip
     return full, slow, window
 
 
