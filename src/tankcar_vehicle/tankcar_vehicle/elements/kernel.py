@@ -429,8 +429,8 @@ def step_workspace(nb, n_contacts, n_springs, multirate):
     (nb, 6), rotation, new stretch, new slipping, normal force, friction, contact point,
     spring wrench of every element; slow: the slow elements' gathered stretch and slipping,
     then the same outputs; window: multirate_window's arrays. Made inside the compiled
-    loop, not handed in from Python: arrays the loop allocates itself are known not to
-    overlap (measured: the sub-step loop ran 7-12 % slower on arrays passed in)."""
+    loop at the start of its call (a few microseconds); the Python sub-step loop's
+    multi-rate windows use one cached set (system.MultibodySystem.step_workspace)."""
     fast_index, slow_index = multirate[4], multirate[5]
     n_fast_springs, n_slow_springs = multirate[3][4].shape[0], multirate[2][4].shape[0]
     ns, nf, dof = slow_index.shape[0], fast_index.shape[0], 6 * nb
