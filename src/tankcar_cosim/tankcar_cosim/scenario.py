@@ -58,10 +58,12 @@ RUN_DEFAULTS: dict[str, Any] = {
     "log_time_epoch": "sim",
     "coupling_step_ms": None,
 }
-#: The shipped cargo's default coupling step [ms] (docs/cosim.md "Multi-rate coupling": the
-#: coarsest step the SPEC 4.4 test of the crossover shows within 1 % of 1 ms). Rounded down
-#: to a whole number of macro steps, at least one.
-DEFAULT_CARGO_STEP_MS = 10.0
+#: The shipped cargo's default coupling step [ms], rounded down to a whole number of macro
+#: steps (at least one); None: the macro step. None because a coarser cargo step is not
+#: stable for every cargo model: the pendulum cargo at 97 % fill diverges at 10 ms
+#: (docs/cosim.md "Multi-rate coupling", "Default"), although the multimodal cargo on the
+#: crossover stays within 1 % of 1 ms up to 20 ms. A scenario opts in per run.
+DEFAULT_CARGO_STEP_MS: float | None = None
 #: The role (participant name or configuration section) the default applies to
 CARGO_ROLE = "cargo"
 #: Bounds of the run keys (inclusive; docs/cosim.md "Scenario format 1"). They refuse what
@@ -326,7 +328,8 @@ def _validate_coupling_steps(
     path: Path, run: dict[str, Any], given: Any, participants: list[ParticipantEntry]
 ) -> dict[str, float]:
     """run.coupling_step_ms: {participant: ms}, each a whole multiple (>= 1) of the macro
-    step; the shipped cargo defaults to DEFAULT_CARGO_STEP_MS (rounded down to a multiple)."""
+    step; the shipped cargo defaults to DEFAULT_CARGO_STEP_MS (rounded down to a multiple) when
+    that is set, every participant else to the macro step."""
     key = "run.coupling_step_ms"
     if given is None:
         given = {}
@@ -336,7 +339,7 @@ def _validate_coupling_steps(
     macro_ns = round(run["macro_step_ms"] * 1_000_000)
     steps: dict[str, float] = {}
     for entry in participants:
-        if _shipped_cargo(entry) and entry.name not in given:
+        if DEFAULT_CARGO_STEP_MS is not None and _shipped_cargo(entry) and entry.name not in given:
             every = max(1, math.floor(DEFAULT_CARGO_STEP_MS * 1_000_000 / macro_ns + 1e-9))
             steps[entry.name] = every * macro_ns / 1_000_000
     for name, value in given.items():

@@ -149,17 +149,17 @@ def test_scenario_coupling_steps_and_defaults(tmp_path):
     assert "coupling_step_ms:\n    spring: 10.0" in scenario.resolved_yaml()
     assert scenario.coupling_text() == "macro step 2 ms, spring every 10 ms"
     assert load_scenario(OSCILLATOR).coupling_steps == {}
-    # the shipped cargo: the default, rounded down to whole macro steps
+    # the shipped cargo: at the macro step unless the scenario opts in (DEFAULT_CARGO_STEP_MS
+    # is None: the pendulum cargo at 97 % fill diverges at 10 ms, docs/cosim.md)
+    assert DEFAULT_CARGO_STEP_MS is None
     document = {"format": 1, "name": "x", "track": {}, "vehicle": {}, "cargo": {}}
     cargo = load_scenario(write(tmp_path, document))
-    assert cargo.run["coupling_step_ms"] == {"cargo": DEFAULT_CARGO_STEP_MS}
-    assert cargo.coupling_steps == {"cargo": round(DEFAULT_CARGO_STEP_MS / 2)}
-    odd = load_scenario(write(tmp_path, document), ["run.macro_step_ms=3"])
-    assert odd.run["coupling_step_ms"]["cargo"] == 3 * (DEFAULT_CARGO_STEP_MS // 3)
+    assert cargo.coupling_steps == {}
+    assert not cargo.run["coupling_step_ms"]
+    coarse = load_scenario(write(tmp_path, document), ["run.coupling_step_ms.cargo=10"])
+    assert coarse.coupling_steps == {"cargo": 5}
     single = load_scenario(write(tmp_path, document), ["run.coupling_step_ms.cargo=2"])
     assert single.coupling_steps == {}
-    big = load_scenario(write(tmp_path, document), ["run.macro_step_ms=20"])
-    assert big.run["coupling_step_ms"] == {"cargo": 20.0} and big.coupling_steps == {}
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
 """The cargo coupled at a coarser step than the macro step (multi-rate, SPEC 4.3 and 4.4;
-docs/cosim.md "Multi-rate coupling"): the default coupling step against 1 ms.
+docs/cosim.md "Multi-rate coupling"): the opt-in 10 ms cargo coupling step against 1 ms.
 
 The run is the one of test_vehicle_track_running's SPEC 4.4 tests: the loaded car with water
 at 74 % (multimodal_yaw, 12 sections) through the first turnout of the 300-1/11 crossover
@@ -15,7 +15,6 @@ from scipy.signal import butter, sosfiltfilt
 
 from tankcar_cosim.inprocess import InProcessRunner
 from tankcar_cosim.participant import build_config
-from tankcar_cosim.scenario import DEFAULT_CARGO_STEP_MS
 from tankcar_vehicle.participant import VehicleParticipant, extrapolated_wrench
 
 pytest.importorskip("tankcar_track")
@@ -99,14 +98,15 @@ def crossover_peaks(macro_step_ms: float, cargo_step_ms: float, duration_s: floa
 
 
 @pytest.mark.slow
-def test_default_cargo_coupling_step_agrees_with_1_ms_within_1_percent():
-    """SPEC 4.3/4.4: the default coupling (macro step 2 ms, the cargo every
-    DEFAULT_CARGO_STEP_MS) against the reference coupling (macro step and cargo at 1 ms):
-    peak car body roll, peak filtered unloading and peak lateral slosh force within 1 %."""
+def test_10_ms_cargo_coupling_step_agrees_with_1_ms_within_1_percent():
+    """SPEC 4.3/4.4: the multimodal cargo coupled every 10 ms (macro step 2 ms; the opt-in
+    ``run.coupling_step_ms.cargo=10``) against the reference coupling (macro step and cargo
+    at 1 ms): peak car body roll, peak filtered unloading and peak lateral slosh force within
+    1 %."""
     reference = crossover_peaks(1.0, 1.0)
-    default = crossover_peaks(2.0, DEFAULT_CARGO_STEP_MS)
-    print("peaks (roll, unloading, slosh force) 1 ms:", reference, "default:", default)
+    coarse = crossover_peaks(2.0, 10.0)
+    print("peaks (roll, unloading, slosh force) 1 ms:", reference, "10 ms:", coarse)
     for name, got, expected in zip(
-        ("roll", "unloading", "slosh force"), default, reference, strict=True
+        ("roll", "unloading", "slosh force"), coarse, reference, strict=True
     ):
         assert got == pytest.approx(expected, rel=0.01), name
