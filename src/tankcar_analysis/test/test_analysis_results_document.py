@@ -43,6 +43,12 @@ def test_committed_summary_rows_are_the_result_files_cells():
         rows = list(csv.DictReader(handle))
     assert list(rows[0]) == ["study", "cargo_model", "fill_ratio", "quantity", "value"]
     by_key = {(r["study"], r["cargo_model"], r["quantity"]): float(r["value"]) for r in rows}
+    # a search varied over fills (the study's hunting searches) has one row per fill
+    by_fill = {
+        (r["study"], r["cargo_model"], float(r["fill_ratio"]), r["quantity"]): float(r["value"])
+        for r in rows
+        if r["fill_ratio"]
+    }
     checked = 0
     for folder in sorted(DATA.glob("*/searches.csv")):
         with open(folder, newline="") as handle:
@@ -54,7 +60,12 @@ def test_committed_summary_rows_are_the_result_files_cells():
                 quantity = (
                     "switch_critical_speed_m_per_s" if "switch" in name else "hopf_speed_m_per_s"
                 )
-                assert by_key[(name, model, quantity)] == float(row["critical_value"])
+                if row.get("cargo.fill_ratio"):
+                    fill = float(row["cargo.fill_ratio"])
+                    value = by_fill[(name, model, fill, quantity)]
+                else:
+                    value = by_key[(name, model, quantity)]
+                assert value == float(row["critical_value"])
                 checked += 1
     assert checked >= 7
     saddle = DATA / "reduced_empty_wagon_saddle_node/results.csv"
