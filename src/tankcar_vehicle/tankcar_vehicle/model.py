@@ -54,6 +54,20 @@ def contact_pair(params: VehicleParameters, name: str) -> ContactPairParameters:
 CENTRE_PLATE_STIFFNESS_BASES = ("plate", "point")
 
 
+def shared_by_points(pair: ContactPairParameters, points: float) -> ContactPairParameters:
+    """A contact pair's stiffness and damping (normal and stick) shared by ``points`` equal
+    points in parallel: each point carries 1/points of them, so the points together give
+    the pair's values (Table 2.3 read per pair, docs/vehicle_validation.md, section 6)."""
+    share = 1.0 / points
+    return replace(
+        pair,
+        stiffness=share * pair.stiffness,
+        damping=share * pair.damping,
+        stick_stiffness=share * pair.stick_stiffness,
+        stick_damping=share * pair.stick_damping,
+    )
+
+
 def centre_plate_seat_pair(params: VehicleParameters) -> ContactPairParameters:
     """Contact parameters of one of the N ``seat_points`` of a centre plate (radius r).
 
@@ -83,14 +97,7 @@ def centre_plate_seat_pair(params: VehicleParameters) -> ContactPairParameters:
         )
     seat_points = params.quantity("centre_plate.seat_points", positive=True)
     if basis == "plate":
-        share = 1.0 / seat_points
-        pair = replace(
-            pair,
-            stiffness=share * pair.stiffness,
-            damping=share * pair.damping,
-            stick_stiffness=share * pair.stick_stiffness,
-            stick_damping=share * pair.stick_damping,
-        )
+        pair = shared_by_points(pair, seat_points)
     key = "centre_plate.stick_torsional_stiffness_kNm_per_rad"
     if not params.has(key) or params.raw(key) is None:
         return pair
@@ -133,14 +140,7 @@ def adapter_crown_pair(params: VehicleParameters) -> ContactPairParameters:
             f"{list(ADAPTER_STIFFNESS_BASES)}, got {basis!r}"
         )
     if basis == "pair":
-        share = 1.0 / ADAPTER_CROWN_POINTS
-        pair = replace(
-            pair,
-            stiffness=share * pair.stiffness,
-            damping=share * pair.damping,
-            stick_stiffness=share * pair.stick_stiffness,
-            stick_damping=share * pair.stick_damping,
-        )
+        pair = shared_by_points(pair, ADAPTER_CROWN_POINTS)
     key = "adapter.stick_stiffness_MN_per_m"
     if not params.has(key) or params.raw(key) is None:
         return pair
