@@ -75,3 +75,25 @@ def test_hertz_load_is_continuous_where_the_contact_crosses_a_rail_arc_joint():
     pointwise = _hertz_constant_across_the_joint(0.0)
     assert np.max(np.abs(np.diff(smooth)) / smooth[:-1]) < 0.03
     assert np.max(np.abs(np.diff(pointwise)) / pointwise[:-1]) > 0.50
+
+
+def test_a_short_window_gives_back_the_pointwise_curvature_of_both_profiles():
+    """Invariant of the secant form: as w -> 0, (theta(s + w) - theta(s - w)) / 2w tends to
+    d theta / ds = h'' / (1 + h'^2)^1.5, the profiles' own signed curvature. Checked on the
+    S1002 wheel (which the arc closed form above does not cover) and the UIC60 rail, away
+    from the joints where the pointwise curvature jumps (points whose neighbours within
+    0.5 mm differ by more than 1 % of the largest curvature are left out)."""
+    from tankcar_vehicle.wheelrail.profiles import S1002Profile
+
+    for profile in (S1002Profile(), UIC60Profile()):
+        samples = profile.sample(0.05 * MM)
+        mean = patch_mean_curvature(samples, 0.1 * MM).curvature
+        kappa = samples.curvature
+        scale = float(np.max(np.abs(kappa)))
+        span = 10  # 0.5 mm of 0.05 mm samples
+        padded = np.pad(kappa, span, mode="edge")
+        windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * span + 1)
+        smooth = (windows.max(axis=1) - windows.min(axis=1)) < 0.01 * scale
+        smooth[:span] = smooth[-span:] = False
+        assert smooth.sum() > 0.8 * smooth.size, profile.name
+        np.testing.assert_allclose(mean[smooth], kappa[smooth], rtol=0, atol=2e-3 * scale)
