@@ -53,10 +53,33 @@ set +u
 # shellcheck source=env.sh
 . scripts/env.sh
 set -u
-colcon build --symlink-install --base-paths src --event-handlers console_cohesion- summary+ \
-  --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$ROOT/.venv/bin/python" \
-  > log/latest_setup_build.txt 2>&1 || { tail -n 60 log/latest_setup_build.txt >&2; exit 1; }
-tail -n 3 log/latest_setup_build.txt
+# The build is skipped when its inputs are unchanged: the manifests, build files, interface
+# definitions and resources (content), the list of every file under src (a new module, script
+# or data file that setup.py globs needs a build; an edited .py file does not, the install
+# links to it), the venv's requirements and its Python. TANKCAR_REBUILD=1 forces a build.
+BUILD_STAMP=install/.tankcar-build-inputs.sha256
+build_inputs() {
+  find src -type f -not -path '*/__pycache__/*' -not -path '*/.*' -not -name '*.pyc' \
+    | LC_ALL=C sort
+  find src -type f \( -name package.xml -o -name setup.py -o -name setup.cfg \
+    -o -name CMakeLists.txt -o -name '*.cmake' -o -name '*.msg' -o -name '*.srv' \
+    -o -name '*.action' -o -path '*/resource/*' \) -not -path '*/.*' -print0 \
+    | LC_ALL=C sort -z | xargs -0 sha256sum
+  cat "$STAMP"
+  command -v python
+}
+BUILD_WANT="$(build_inputs | sha256sum | cut -d' ' -f1)"
+if [ "${TANKCAR_REBUILD:-0}" != 1 ] && [ -f install/setup.bash ] && [ -f "$BUILD_STAMP" ] &&
+   [ "$(cat "$BUILD_STAMP")" = "$BUILD_WANT" ]; then
+  echo "setup: workspace build up to date (inputs unchanged; TANKCAR_REBUILD=1 forces a build)"
+else
+  rm -f "$BUILD_STAMP"
+  colcon build --symlink-install --base-paths src --event-handlers console_cohesion- summary+ \
+    --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$ROOT/.venv/bin/python" \
+    > log/latest_setup_build.txt 2>&1 || { tail -n 60 log/latest_setup_build.txt >&2; exit 1; }
+  tail -n 3 log/latest_setup_build.txt
+  echo "$BUILD_WANT" > "$BUILD_STAMP"
+fi
 
 STEP="git hooks"
 # the commit-message rule (subject under 72 characters, blank line, body) for developers

@@ -38,6 +38,7 @@ def test_second_setup_run_changes_nothing():
     assert result.returncode == 0, result.stdout + result.stderr
     assert "requirements up to date" in result.stdout
     assert "rewrote build-machine include paths in 0 CMake file(s)" in result.stdout
+    assert "workspace build up to date" in result.stdout  # colcon not run again
     after = _snapshot()
     changed = sorted(k for k in before.keys() | after.keys() if before.get(k) != after.get(k))
     assert changed == [], f"a second `make setup` changed: {changed[:20]}"
