@@ -1,16 +1,24 @@
-"""Frame invariance of the wheel forces (issue 15, docs/vehicle_on_track.md "Why this frame").
+"""Frame invariance of the wheel forces (issue 15, docs/vehicle_on_track.md "Invariance").
 
 The loaded car through the first curvature step (0 -> 1/300) of the 300-1/11 crossover at
 17 m/s, started on tangent with the front wheelset 1 m before the step (approach shortened to
-12 m), with F following the moving average of the route over different windows, and with the
-sub-step halved in the reference frame. Prints, against the reference run (default window,
-sub-step 1e-4 s), the differences of the wheel forces as fractions of the peak of Q resp. |Y|
-over the eight wheels: filtered (20 Hz, 4th order, zero phase) histories, raw rms, raw
-per-wheel extremes, raw single samples; and, per run, the biggest raw wheel-load jump within
-one macro step while the car body point crosses the step.
+12 m), with F following the moving average of the route over different windows, at several
+sub-steps. Prints, as fractions of the peak of Q resp. |Y| over the eight wheels and over the
+evaluated interval (the record runs on past it, so that the zero-phase filter's values in it
+come from the record and not from its end padding):
 
-    python src/tankcar_vehicle/benchmarks/investigate_frame_invariance.py [--duration 1.0]
-        [--windows 5.0 2.5] [--substep 5e-5]
+- per sub-step, the differences of every window's run against the reference window's
+  (filtered (20 Hz, 4th order, zero phase) histories, raw rms, raw per-wheel extremes, raw
+  single samples);
+- per window, the differences between successive sub-steps (h against h/2, same frame):
+  the model's own discretisation error at h;
+- per run, the biggest raw wheel-load jump within one macro step while the car body point
+  crosses the step (fraction of the static load, and which wheel) and the samples at which a
+  side bearing closes (its normal force from zero to positive).
+
+    python src/tankcar_vehicle/benchmarks/investigate_frame_invariance.py \
+        [--substeps 1e-4 5e-5 2.5e-5 1.25e-5] [--windows 9.13 5.0 2.5] [--duration 0.9] \
+        [--evaluated 0.75] [--side-bearing-gap 4.0]
 """
 
 from __future__ import annotations
@@ -29,33 +37,52 @@ from tankcar_vehicle.on_track import TankCarOnTrack
 
 APPROACH_M = 12.0
 MACRO_STEP_S = 2e-3
+WHEELS = ("w1l", "w1r", "w2l", "w2r", "w3l", "w3r", "w4l", "w4r")
 
 
-def run(duration_s: float, window_m: float | None, substep_s: float = 1e-4) -> dict:
+def run(duration_s: float, window_m: float, substep_s: float, gap_mm: float) -> dict:
     document = yaml.safe_load(resolve_scenario_path("switch_300_1_11").read_text())
     section = dict(document["track"])
     section["route"] = [dict(section["route"][0], length=APPROACH_M)] + section["route"][1:]
-    config = {"vehicle": "tankcar_loaded", "substep_s": substep_s}
-    if window_m is not None:
-        config["frame_window"] = window_m
-    car = TankCarOnTrack.from_dict(config)
+    car = TankCarOnTrack.from_dict(
+        {
+            "vehicle": "tankcar_loaded",
+            "substep_s": substep_s,
+            "frame_window": window_m,
+            "overrides": {"side_bearing": {"gap_mm": gap_mm}},
+        }
+    )
     rows = []
 
     def observe(k, c):
         wheel_rail = c.wheel_rail()
+        contacts = c.vehicle.contact_forces()
+        bearings = [i for i, g in enumerate(contacts["groups"]) if g.startswith("side_bearing/")]
         rows.append(
-            (c.frame.values["s"].copy(), wheel_rail["vertical_force"], wheel_rail["lateral_force"])
+            (
+                c.frame.values["s"].copy(),
+                wheel_rail["vertical_force"],
+                wheel_rail["lateral_force"],
+                contacts["normal_force"][bearings].copy(),
+            )
         )
 
-    start = time.perf_counter()
+    start = time.process_time()
     drive(car, TrackCore.from_dict(section), duration_s, MACRO_STEP_S, observe=observe)
+    contacts = car.vehicle.contact_forces()
+    labels = [
+        label
+        for label, group in zip(contacts["labels"], contacts["groups"], strict=True)
+        if group.startswith("side_bearing/")
+    ]
     return dict(
         s=np.array([r[0] for r in rows]),
         vertical=np.array([r[1] for r in rows]),
         lateral=np.array([r[2] for r in rows]),
+        bearing=np.array([r[3] for r in rows]),
+        bearing_labels=labels,
         static=np.asarray(car.static_wheel_load, float),
-        window=car.frame.frame_window,
-        wall=time.perf_counter() - start,
+        cpu=time.process_time() - start,
     )
 
 
@@ -64,52 +91,93 @@ def low_pass(values: np.ndarray) -> np.ndarray:
     return sosfiltfilt(sos, values, axis=0)
 
 
-def differences(reference: dict, other: dict) -> dict:
+def differences(reference: dict, other: dict, n: int) -> dict:
+    """Differences over the first n samples (filtered over the whole record first)."""
     out = {}
     for name in ("vertical", "lateral"):
         a, b = reference[name], other[name]
-        peak = np.abs(a).max()
-        out[f"{name} filtered, max over samples"] = np.abs(low_pass(a) - low_pass(b)).max() / peak
-        out[f"{name} raw, rms"] = np.sqrt(np.mean((a - b) ** 2)) / peak
-        out[f"{name} raw per-wheel max/min"] = (
+        peak = np.abs(a[:n]).max()
+        label = "Q" if name == "vertical" else "Y"
+        out[f"{label} filtered, max over samples"] = (
+            np.abs(low_pass(a)[:n] - low_pass(b)[:n]).max() / peak
+        )
+        a, b = a[:n], b[:n]
+        out[f"{label} raw, rms"] = np.sqrt(np.mean((a - b) ** 2)) / peak
+        out[f"{label} raw per-wheel max/min"] = (
             max(np.abs(f(a, axis=0) - f(b, axis=0)).max() for f in (np.max, np.min)) / peak
         )
-        out[f"{name} raw, max over samples"] = np.abs(a - b).max() / peak
+        out[f"{label} raw, max over samples"] = np.abs(a - b).max() / peak
     return out
 
 
-def crossing_jump(result: dict) -> float:
+def crossing_jump(result: dict) -> tuple[float, str, int]:
     s = result["s"]
     ratio = result["vertical"] / result["static"] - 1.0
     jump = np.abs(np.diff(ratio, axis=0))
     k = int(np.argmax(s[:, 4] >= APPROACH_M))
-    return float(jump[k - 2 : k + 2].max())
+    window = jump[k - 2 : k + 2]
+    row, wheel = np.unravel_index(window.argmax(), window.shape)
+    return float(window.max()), WHEELS[wheel], k - 2 + int(row)
+
+
+def closures(result: dict) -> list[tuple[str, int]]:
+    closed = result["bearing"] > 0.0
+    events = np.argwhere(closed[1:] & ~closed[:-1])
+    return [(result["bearing_labels"][j], int(k) + 1) for k, j in events]
+
+
+def table(rows: dict) -> None:
+    keys = list(next(iter(rows.values())))
+    print("| quantity (fraction of the peak) | " + " | ".join(rows) + " |")
+    print("|---|" + "---|" * len(rows))
+    for key in keys:
+        print(f"| {key} | " + " | ".join(f"{rows[c][key] * 100:.2f} %" for c in rows) + " |")
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=float, default=1.0, help="simulated time [s]")
-    parser.add_argument("--windows", type=float, nargs="*", default=[5.0, 2.5], help="[m]")
-    parser.add_argument("--substep", type=float, default=5e-5, help="halved sub-step [s]")
+    parser.add_argument("--substeps", type=float, nargs="+", default=[1e-4, 5e-5, 2.5e-5, 1.25e-5])
+    parser.add_argument("--windows", type=float, nargs="+", default=[9.13, 5.0, 2.5], help="[m]")
+    parser.add_argument("--duration", type=float, default=0.9, help="simulated time [s]")
+    parser.add_argument("--evaluated", type=float, default=0.75, help="compared interval [s]")
+    parser.add_argument("--side-bearing-gap", type=float, default=4.0, help="[mm]")
     args = parser.parse_args(argv)
-    reference = run(args.duration, None)
-    cases = [(f"window {w:g} m", run(args.duration, w)) for w in args.windows]
-    cases.append((f"sub-step {args.substep:g} s", run(args.duration, None, args.substep)))
+    if args.evaluated > args.duration - 0.1:
+        parser.error("--evaluated must end at least 0.1 s before --duration")
+    n = round(args.evaluated / MACRO_STEP_S)
+    results = {}
+    for h in args.substeps:
+        for w in args.windows:
+            results[h, w] = run(args.duration, w, h, args.side_bearing_gap)
+    reference_window = args.windows[0]
+    first = results[args.substeps[0], reference_window]
     print(
-        f"reference: window {reference['window']:g} m, sub-step 1e-4 s, {args.duration:g} s "
-        f"({reference['wall']:.0f} s wall); peak Q {np.abs(reference['vertical']).max() / 1e3:.1f}"
-        f" kN, peak |Y| {np.abs(reference['lateral']).max() / 1e3:.1f} kN"
+        f"{args.duration:g} s simulated per run, compared over {args.evaluated:g} s; side bearing"
+        f" gap {args.side_bearing_gap:g} mm; peak Q {np.abs(first['vertical'][:n]).max() / 1e3:.1f}"
+        f" kN, peak |Y| {np.abs(first['lateral'][:n]).max() / 1e3:.1f} kN; CPU per run "
+        + ", ".join(f"{h:g} s: {results[h, reference_window]['cpu']:.1f} s" for h in args.substeps)
     )
-    table = {label: differences(reference, result) for label, result in cases}
-    keys = list(next(iter(table.values())))
-    print("| quantity (fraction of the peak) | " + " | ".join(table) + " |")
-    print("|---|" + "---|" * len(table))
-    for key in keys:
-        print(f"| {key} | " + " | ".join(f"{table[c][key] * 100:.2f} %" for c in table) + " |")
-    print("biggest raw wheel-load jump in one macro step while the car body point crosses the")
-    print("step, fraction of the static load:")
-    for label, result in [("reference", reference), *cases]:
-        print(f"  {label}: {crossing_jump(result):.4f}")
+    print(f"\nframes against the {reference_window:g} m window, same sub-step:")
+    table(
+        {
+            f"{w:g} m, h {h:g} s": differences(results[h, reference_window], results[h, w], n)
+            for h in args.substeps
+            for w in args.windows[1:]
+        }
+    )
+    print("\nsub-step h against h/2, same frame (the discretisation error at h):")
+    table(
+        {
+            f"{w:g} m, h {h:g} s": differences(results[h2, w], results[h, w], n)
+            for w in args.windows
+            for h, h2 in zip(args.substeps, args.substeps[1:], strict=False)
+        }
+    )
+    print("\nbiggest raw wheel-load jump within one macro step while the car body point crosses")
+    print("the step (fraction of the static load, wheel, sample); side bearing closures (sample):")
+    for (h, w), result in results.items():
+        size, wheel, k = crossing_jump(result)
+        print(f"  {w:g} m, h {h:g} s: {size:.4f} {wheel} at {k}; closures {closures(result)}")
     return 0
 
 

@@ -112,7 +112,7 @@ def test_wheel_forces_do_not_depend_on_the_frame(runs, window):
     peak between two frames and as much when only the sub-step is halved (same frame): the
     model's own discretisation level, docs/vehicle_on_track.md. Every wheel's raw extremes
     (single samples, the peaks the raw running-safety measures read) are held to 2 %
-    (measured 0.4-0.7 % at this sub-step)."""
+    (measured 0.3-0.7 % at this sub-step)."""
     reference, other = runs[WINDOWS_M[0]], runs[window]
     assert np.allclose(reference["s"], other["s"])
     n = round(EVALUATED_S / MACRO_STEP_S)
