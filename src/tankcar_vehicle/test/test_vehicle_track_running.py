@@ -212,13 +212,15 @@ def test_slosh_rigid_cargo_properties_match_the_vehicle_files_rigid_cargo():
     assert np.allclose(coupled, car.wheel_rail()["vertical_force"], rtol=2e-3)
 
 
-def coupled_switch_run(macro_step_ns: int, duration_s: float = 4.0):
+def coupled_switch_run(macro_step_ns: int, duration_s: float = 4.0, sample_every: int = 1):
     """Loaded car with liquid cargo (multimodal_yaw, water 74 %) through the first turnout of
     the 300-1/11 crossover (20 m approach: the car starts on tangent), in-process lockstep
     (track -> vehicle -> cargo). Peak |car body roll| and peak unloading (Q0 - Q)/Q0 [4.18]
     of the wheel loads low-passed at 20 Hz (4th-order Butterworth, zero phase), the filter of
     on-track running-safety evaluations (EN 14363 style): the raw loads carry the wheelsets'
-    contact resonances (hundreds of Hz), which output sampling at 1 or 2 ms aliases."""
+    contact resonances (hundreds of Hz), which output sampling at 1 or 2 ms aliases.
+    ``sample_every`` = n: the unloading from every n-th output sample only (t = 0, n dt,
+    ...), i.e. the record a macro step n times longer would have."""
     slosh = pytest.importorskip("tankcar_slosh.participant")
     document = yaml.safe_load(resolve_scenario_path("switch_300_1_11").read_text())
     track_section = dict(document["track"])
@@ -238,8 +240,8 @@ def coupled_switch_run(macro_step_ns: int, duration_s: float = 4.0):
     roll = np.array([r.car_body_roll for r in run.history["/tankcar/vehicle_state"]])
     contacts = run.history["/tankcar/wheel_rail"]
     q0 = contacts[0].static_vertical_force
-    loads = np.array([c.vertical_force for c in contacts])
-    sos = butter(4, 20.0, fs=1e9 / macro_step_ns, output="sos")
+    loads = np.array([c.vertical_force for c in contacts])[::sample_every]
+    sos = butter(4, 20.0, fs=1e9 / (macro_step_ns * sample_every), output="sos")
     unloading = (q0 - sosfiltfilt(sos, loads, axis=0)) / q0  # [4.18], > 0 when unloaded
     return np.abs(roll).max(), unloading.max()
 
@@ -260,9 +262,19 @@ def test_cargo_coupling_1_ms_and_5_ms_macro_steps_agree_within_1_percent():
     """SPEC 4.4 in its own form: the co-simulated result converges as the macro step shrinks,
     1 ms vs 5 ms, peak car body roll and peak unloading ratio within 1 % (same run as above:
     liquid cargo, first turnout of the 300-1/11 crossover at 17 m/s; sub-step 1e-4 s in both,
-    so only the coupling interval changes)."""
+    so only the coupling interval changes).
+
+    The unloading of the 1 ms run is taken from its samples at the 5 ms run's output instants
+    (every 5th): the outputs are point samples of the wheel loads, whose contact resonances
+    (190-290 Hz) lie above the 100 Hz Nyquist frequency of a 5 ms record and fold into the
+    20 Hz band. That alone moves the filtered peak by 3.8 % peak to peak with the sampling
+    phase (the 1 ms run's every 5th sample from offsets 0..4 ms: 0.4315, 0.4309, 0.4230,
+    0.4189, 0.4249), and the 1 ms run on its own grid gives 0.4235 against the 5 ms run's
+    0.4305: the 1.7 % between them is the record's sampling, not the coupling
+    (docs/cosim.md, "Macro step and coupling accuracy"). Compared on the same instants the
+    runs agree to 0.22 %; the roll (no aliasing) to 0.21 %."""
     roll_5, unloading_5 = coupled_switch_run(5_000_000)
-    roll_1, unloading_1 = coupled_switch_run(1_000_000)
+    roll_1, unloading_1 = coupled_switch_run(1_000_000, sample_every=5)
     print("peak roll 5 ms, 1 ms:", roll_5, roll_1, "peak unloading:", unloading_5, unloading_1)
     assert roll_5 == pytest.approx(roll_1, rel=0.01)
     assert unloading_5 == pytest.approx(unloading_1, rel=0.01)
