@@ -18,7 +18,7 @@ come from the record and not from its end padding):
 
     python src/tankcar_vehicle/benchmarks/investigate_frame_invariance.py \
         [--substeps 1e-4 5e-5 2.5e-5 1.25e-5] [--windows 9.13 5.0 2.5] [--duration 0.9] \
-        [--evaluated 0.75] [--side-bearing-gap 4.0]
+        [--evaluated 0.75] [--side-bearing-gap 4.0] [--macro-step 2e-3]
 """
 
 from __future__ import annotations
@@ -40,7 +40,9 @@ MACRO_STEP_S = 2e-3
 WHEELS = ("w1l", "w1r", "w2l", "w2r", "w3l", "w3r", "w4l", "w4r")
 
 
-def run(duration_s: float, window_m: float, substep_s: float, gap_mm: float) -> dict:
+def run(
+    duration_s: float, window_m: float, substep_s: float, gap_mm: float, macro_step_s: float
+) -> dict:
     document = yaml.safe_load(resolve_scenario_path("switch_300_1_11").read_text())
     section = dict(document["track"])
     section["route"] = [dict(section["route"][0], length=APPROACH_M)] + section["route"][1:]
@@ -68,7 +70,7 @@ def run(duration_s: float, window_m: float, substep_s: float, gap_mm: float) -> 
         )
 
     start = time.process_time()
-    drive(car, TrackCore.from_dict(section), duration_s, MACRO_STEP_S, observe=observe)
+    drive(car, TrackCore.from_dict(section), duration_s, macro_step_s, observe=observe)
     contacts = car.vehicle.contact_forces()
     labels = [
         label
@@ -82,12 +84,13 @@ def run(duration_s: float, window_m: float, substep_s: float, gap_mm: float) -> 
         bearing=np.array([r[3] for r in rows]),
         bearing_labels=labels,
         static=np.asarray(car.static_wheel_load, float),
+        dt=macro_step_s,
         cpu=time.process_time() - start,
     )
 
 
-def low_pass(values: np.ndarray) -> np.ndarray:
-    sos = butter(4, 20.0, fs=1.0 / MACRO_STEP_S, output="sos")
+def low_pass(values: np.ndarray, dt: float) -> np.ndarray:
+    sos = butter(4, 20.0, fs=1.0 / dt, output="sos")
     return sosfiltfilt(sos, values, axis=0)
 
 
@@ -99,7 +102,7 @@ def differences(reference: dict, other: dict, n: int) -> dict:
         peak = np.abs(a[:n]).max()
         label = "Q" if name == "vertical" else "Y"
         out[f"{label} filtered, max over samples"] = (
-            np.abs(low_pass(a)[:n] - low_pass(b)[:n]).max() / peak
+            np.abs(low_pass(a, reference["dt"])[:n] - low_pass(b, other["dt"])[:n]).max() / peak
         )
         a, b = a[:n], b[:n]
         out[f"{label} raw, rms"] = np.sqrt(np.mean((a - b) ** 2)) / peak
@@ -141,18 +144,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=0.9, help="simulated time [s]")
     parser.add_argument("--evaluated", type=float, default=0.75, help="compared interval [s]")
     parser.add_argument("--side-bearing-gap", type=float, default=4.0, help="[mm]")
+    parser.add_argument("--macro-step", type=float, default=MACRO_STEP_S, help="[s]")
     args = parser.parse_args(argv)
     if args.evaluated > args.duration - 0.1:
         parser.error("--evaluated must end at least 0.1 s before --duration")
-    n = round(args.evaluated / MACRO_STEP_S)
+    n = round(args.evaluated / args.macro_step)
     results = {}
     for h in args.substeps:
         for w in args.windows:
-            results[h, w] = run(args.duration, w, h, args.side_bearing_gap)
+            results[h, w] = run(args.duration, w, h, args.side_bearing_gap, args.macro_step)
     reference_window = args.windows[0]
     first = results[args.substeps[0], reference_window]
     print(
-        f"{args.duration:g} s simulated per run, compared over {args.evaluated:g} s; side bearing"
+        f"{args.duration:g} s simulated per run (macro step {args.macro_step * 1e3:g} ms), compared"
+        f" over {args.evaluated:g} s; side bearing"
         f" gap {args.side_bearing_gap:g} mm; peak Q {np.abs(first['vertical'][:n]).max() / 1e3:.1f}"
         f" kN, peak |Y| {np.abs(first['lateral'][:n]).max() / 1e3:.1f} kN; CPU per run "
         + ", ".join(f"{h:g} s: {results[h, reference_window]['cpu']:.1f} s" for h in args.substeps)
