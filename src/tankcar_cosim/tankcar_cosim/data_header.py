@@ -72,6 +72,19 @@ def read_data_header(data: bytes, stepped: bool = True) -> DataHeader:
     return DataHeader(texts[0], texts[1], step, t_ns, offset + _STEP_T_NS.size)
 
 
+def header_end(data: bytes) -> int:
+    """:func:`read_data_header` ``(data).end`` of a stepped sample whose header was read
+    (checked) already: the two string lengths and the alignment only, no check and no
+    decoding (the visual channel's path, for its own copies of accepted samples)."""
+    (length,) = _U32.unpack_from(data, HEADER_BYTES)
+    offset = HEADER_BYTES + 4 + length
+    offset += -(offset - HEADER_BYTES) & 3
+    (length,) = _U32.unpack_from(data, offset)
+    offset += 4 + length
+    offset += -(offset - HEADER_BYTES) & 7
+    return offset + _STEP_T_NS.size
+
+
 def foreign_reason(header: DataHeader, run_id: str, senders: str | Iterable[str] | None) -> str:
     """Why a message with ``header`` is not the run's data; empty if it is.
 

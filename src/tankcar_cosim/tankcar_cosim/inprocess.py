@@ -113,6 +113,7 @@ class InProcessRunner:
         self.macro_step_ns = int(macro_step_ns)
         self.end_time_ns = end_time_ns
         self.sink = sink
+        self._write_checked = getattr(sink, "write_checked", None)
         self.run_info = run_info
         self.run_id = run_info.run_id if run_info is not None else run_id
         self.keep_history = keep_history
@@ -149,9 +150,17 @@ class InProcessRunner:
 
     # --- plumbing -------------------------------------------------------------------------
 
-    def _emit(self, topic: str, record: Any) -> None:
+    def _emit(self, topic: str, record: Any, checked: bool = True) -> None:
+        """To the sink and the history. ``checked``: the record passed check_record (the
+        participants' outputs, in check_outputs) or was built here from integers and texts
+        (StepCommand, StepDone, Clock), so a sink with ``write_checked`` does not check it
+        again (one check per record)."""
         if self.sink is not None:
-            self.sink.write(topic, record, topic in self._latched or topic == RUN_INFO_TOPIC)
+            latched = topic in self._latched or topic == RUN_INFO_TOPIC
+            if checked and self._write_checked is not None:
+                self._write_checked(topic, record, latched)
+            else:
+                self.sink.write(topic, record, latched)
         if self.keep_history:
             self.history.setdefault(topic, []).append(record)
 
@@ -234,7 +243,7 @@ class InProcessRunner:
         if self.end_time_ns is not None:
             n_steps = steps_for(int(self.end_time_ns), self.macro_step_ns)
         if self.run_info is not None:
-            self._emit(RUN_INFO_TOPIC, self.run_info)
+            self._emit(RUN_INFO_TOPIC, self.run_info, checked=False)  # the caller's
         init = StepCommand.PHASE_INITIALIZE
         self._command(init, 0)
         for name in self.schedule.initialize_order:

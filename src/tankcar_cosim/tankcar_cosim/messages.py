@@ -226,7 +226,75 @@ def check_record(record: Any, topic: str) -> None:
     Raises :class:`NonFiniteValueError` naming the topic and the field for a NaN or an
     infinity in any float field, :class:`InvalidRecordError` for a wrong array size or a
     non-integer integer field.
+
+    Two paths, one verdict: a generated per-type function (:func:`_fast_check`) accepts a
+    record in one expression (exact types and sizes, one NaN probe over every float); any
+    record it does not accept goes through the field-by-field check
+    (:func:`check_record_fields`), which accepts the looser forms (lists, numpy integers)
+    and names the bad field. The fast path never accepts what the field check refuses
+    (tested on every type and fault).
     """
+    fast = _FAST_CHECKS.get(type(record))
+    if fast is None:
+        fast = _fast_check(type(record))
+    try:
+        if fast(record):
+            return
+    except Exception:  # noqa: BLE001 - whatever it is, the field check says what is wrong
+        pass
+    check_record_fields(record, topic)
+
+
+_FAST_CHECKS: dict[type, Any] = {}
+
+
+def _reject(record: Any) -> bool:
+    return False
+
+
+def _fast_check(cls: type):
+    """The fast acceptance test of a record class (``_reject`` for a non-record class).
+
+    Generated straight-line code: every numeric array must be an ``ndarray`` of the
+    declared size (``ndim`` 1 when unbounded), every integer field a Python ``int``, and
+    two sums are tested for NaN: ``x * 0.0`` of every float scalar, ``a . 0`` of every
+    float array. IEEE 754: ``x * 0`` is NaN exactly for a NaN or an infinity, and a sum of
+    zeros and NaNs is NaN iff one term is, so no overflow can hide a bad value.
+    """
+    if cls not in _RECORD_CLASSES:
+        _FAST_CHECKS[cls] = _reject
+        return _reject
+    floats, arrays, ints = _checks(cls)
+    env: dict[str, Any] = {"_nd": np.ndarray, "_isnan": math.isnan, "_zeros": _zeros}
+    lines = ["def accept(r):"]
+    probe = []
+    for i, (name, size, is_float, _ros_type) in enumerate(arrays):
+        lines.append(f"    a{i} = r.{name}")
+        if size is None:
+            lines.append(f"    if type(a{i}) is not _nd or a{i}.ndim != 1: return False")
+            if is_float:
+                probe.append(f"a{i}.dot(_zeros(a{i}.shape[0]))")
+        else:
+            lines.append(f"    if type(a{i}) is not _nd or a{i}.shape != ({size},): return False")
+            if is_float:
+                env[f"_z{i}"] = _zeros(size)
+                probe.append(f"a{i}.dot(_z{i})")
+    for name, _ros_type in ints:
+        lines.append(f"    if type(r.{name}) is not int: return False")
+    # the scalars apart: a complex scalar must raise in isnan (the field check refuses it),
+    # not be cast by a numpy sum
+    if floats:
+        terms = " + ".join(f"r.{name} * 0.0" for name in floats)
+        lines.append(f"    if _isnan({terms}): return False")
+    lines.append(f"    return not _isnan({' + '.join(probe)})" if probe else "    return True")
+    exec("\n".join(lines), env)  # noqa: S102 - code generated from the type's own fields
+    _FAST_CHECKS[cls] = env["accept"]
+    return env["accept"]
+
+
+def check_record_fields(record: Any, topic: str) -> None:
+    """:func:`check_record` field by field: the check that names what is wrong, and the
+    reference the fast path is tested against."""
     cls = type(record)
     if cls not in _RECORD_CLASSES:
         raise InvalidRecordError(f"topic {topic}: {cls.__name__} is not a message record")

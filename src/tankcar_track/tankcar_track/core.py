@@ -101,7 +101,7 @@ class TrackCore:
         state = self.programme.state(elapsed)
         body = self.config.start_distance + state.distance
         s = body + self.point_offsets
-        geometry = self.route.evaluate(s)
+        curvature, curvature_derivative, cant, cant_derivative = self.route.curvature_and_cant(s)
         rails = total_irregularity(self.config.irregularities, s)
         v = state.speed
         end_time = self.programme.end_time
@@ -116,10 +116,10 @@ class TrackCore:
             acceleration=float(state.acceleration),
             end_of_route=end_of_route,
             s=s,
-            curvature=geometry.curvature,
-            curvature_rate=v * geometry.curvature_derivative,
-            cant=geometry.cant,
-            cant_rate=v * geometry.cant_derivative,
+            curvature=curvature,
+            curvature_rate=v * curvature_derivative,
+            cant=cant,
+            cant_rate=v * cant_derivative,
             lateral_irregularity_left=rails.values[0],
             lateral_irregularity_right=rails.values[1],
             vertical_irregularity_left=rails.values[2],

@@ -160,6 +160,8 @@ class Route:
             [np.array(before), np.vstack(inner), np.array(after)]
         )  # (8, count + 2)
         self._x, self._y, self._heading = x, y, heading
+        # the rows curvature_and_cant needs: start distance, kappa0, d kappa/ds, cant0, d cant/ds
+        self._lookup = np.ascontiguousarray(self._table[[0, 4, 5, 6, 7]])
 
     @property
     def end_pose(self) -> tuple[float, float, float]:
@@ -188,6 +190,26 @@ class Route:
             curvature_derivative=curvature_slope.reshape(shape),
             cant=(cant0 + cant_slope * u).reshape(shape),
             cant_derivative=cant_slope.reshape(shape),
+        )
+
+    def curvature_and_cant(
+        self, s: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(curvature, d curvature/ds, cant, d cant/ds) at the distances ``s`` (1-d array).
+
+        What a track input needs, without the position and heading of :meth:`evaluate`
+        (the same table and arithmetic, so the same values bit for bit; tested): one
+        ``searchsorted`` and a few array operations per call.
+        """
+        column = np.searchsorted(self.start_distance, s, side="right")
+        column[s > self.length] = len(self.segments) + 1
+        start, curvature0, curvature_slope, cant0, cant_slope = self._lookup[:, column]
+        u = s - start
+        return (
+            curvature0 + curvature_slope * u,
+            curvature_slope,
+            cant0 + cant_slope * u,
+            cant_slope,
         )
 
     def breakpoints(self) -> np.ndarray:

@@ -133,6 +133,34 @@ def log_time_from_cdr(type_name: str, data: bytes, macro_step_ns: int) -> int:
     return 0
 
 
+def log_time_from_record(record: Any, macro_step_ns: int) -> int:
+    """:func:`log_time_from_cdr` of the record's CDR payload, from the record itself (the
+    in-process sink's path: no parse of the bytes it has just encoded; tested equal for
+    every type)."""
+    kind = _LOG_TIME_KIND.get(type(record))
+    if kind is None:
+        kind = _LOG_TIME_KIND[type(record)] = _log_time_kind(record.ROS_TYPE)
+    if kind == "t_ns":
+        return int(record.t_ns)
+    if kind == "step":
+        return int(record.step) * macro_step_ns
+    return 0
+
+
+_LOG_TIME_KIND: dict[type, str] = {}
+
+
+def _log_time_kind(type_name: str) -> str:
+    if type_name in STEPPED_TYPES or type_name in (
+        "rosgraph_msgs/msg/Clock",
+        "tankcar_msgs/msg/StepCommand",
+    ):
+        return "t_ns"
+    if type_name == "tankcar_msgs/msg/StepDone":
+        return "step"
+    return "none"
+
+
 def index_from_cdr(data: bytes) -> int:
     """The ``uint64 step`` of a stepped type's CDR payload (little endian)."""
     return read_data_header(data).step

@@ -315,7 +315,7 @@ class Recorder(Node):
                 next_index[topic] = step + topic_every.get(topic, 1)
                 write(channel, data, header.t_ns)
                 if take is not None:
-                    take(topic, data)
+                    take(topic, data, step)
                 if topic in self.stepped_offsets:
                     self.latest_index[topic] = step
                     self._acknowledge()

@@ -37,7 +37,7 @@ from collections.abc import Callable
 from importlib.metadata import entry_points
 
 from tankcar_cosim.bag.writer import BagWriter, qos_profile
-from tankcar_cosim.data_header import read_data_header
+from tankcar_cosim.data_header import header_end, read_data_header
 from tankcar_cosim.record_cdr import record_decoder
 from tankcar_cosim.topics import (
     CARGO_PROPERTIES_TOPIC,
@@ -134,12 +134,14 @@ class VisualChannel:
             return {}
         return {topic: spec[0] for topic, spec in (VISUAL_TOPICS | LATCHED_VISUAL_TOPICS).items()}
 
-    def take(self, topic: str, data: bytes) -> None:
-        """A message of an input topic (others are ignored)."""
+    def take(self, topic: str, data: bytes, step: int | None = None) -> None:
+        """A message of an input topic (others are ignored). ``step``: the index of a
+        stepped sample, when the caller knows it (the recorder read its header, the
+        in-process sink encoded it); None: read from the bytes."""
         pending = self._pending.get(topic)
         if pending is not None:
             self._seen.add(topic)
-            pending[read_data_header(data).step] = data
+            pending[read_data_header(data).step if step is None else step] = data
         elif topic == CARGO_PROPERTIES_TOPIC:
             self._cargo = record_decoder("tankcar_msgs/msg/CargoProperties").decode(data)
             try:
@@ -171,7 +173,7 @@ class VisualChannel:
             data = tracks.get(index)
             if data is None:
                 continue
-            end = read_data_header(data).end
+            end = header_end(data)  # a sample taken (and so read) before
             distance = _TRACK_DISTANCE.unpack_from(data, end + _TRACK_DISTANCE_AFTER_HEADER)[0]
             if self._origin_distance is None:
                 self._origin_distance = distance
