@@ -256,6 +256,11 @@ class InProcessRunner:
             except Exception as error:
                 self._abort(name, 0, init, error, t0)
             self._done(name, 0, init, StepDone.STATUS_OK, "", t0)
+        # the output ports of a step, per participant (declared once, class attributes)
+        step_ports = {
+            name: expected_outputs(self._by_name[name], phase_initialize=False)
+            for name in self.schedule.step_order
+        }
         k = 0
         end_reason = "end time reached"
         phase = StepCommand.PHASE_STEP
@@ -276,7 +281,7 @@ class InProcessRunner:
                 participant = self._by_name[name]
                 t0 = time.perf_counter_ns()
                 try:
-                    ports = expected_outputs(participant, phase_initialize=False)
+                    ports = step_ports[name]
                     result = as_step_result(
                         participant.do_step(
                             k,

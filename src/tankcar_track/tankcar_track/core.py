@@ -104,6 +104,7 @@ class TrackCore:
         curvature, curvature_derivative, cant, cant_derivative = self.route.curvature_and_cant(s)
         rails = total_irregularity(self.config.irregularities, s)
         v = state.speed
+        rates = v * rails.slopes  # the four rails' rates in one product (rows: components)
         end_time = self.programme.end_time
         # 1 ns of slack: t_ns / 1e9 of the last step may round just below end_time.
         programme_over = end_time is not None and elapsed >= end_time - 0.5 / NS_PER_S
@@ -124,10 +125,10 @@ class TrackCore:
             lateral_irregularity_right=rails.values[1],
             vertical_irregularity_left=rails.values[2],
             vertical_irregularity_right=rails.values[3],
-            lateral_irregularity_rate_left=v * rails.slopes[0],
-            lateral_irregularity_rate_right=v * rails.slopes[1],
-            vertical_irregularity_rate_left=v * rails.slopes[2],
-            vertical_irregularity_rate_right=v * rails.slopes[3],
+            lateral_irregularity_rate_left=rates[0],
+            lateral_irregularity_rate_right=rates[1],
+            vertical_irregularity_rate_left=rates[2],
+            vertical_irregularity_rate_right=rates[3],
         )
 
     def end_time_estimate(self) -> float | None:

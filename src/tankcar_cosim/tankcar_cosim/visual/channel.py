@@ -32,6 +32,7 @@ topic the run lacks are left out (no vehicle: only the rails).
 
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Callable
 from importlib.metadata import entry_points
@@ -93,12 +94,24 @@ def check_rate(rate_hz) -> float:
     return float(rate_hz)
 
 
+@functools.cache
+def route_centre_line_functions() -> tuple[Callable[[str, float], dict | None], ...]:
+    """The ``tankcar_cosim.route_centre_line`` entry points, loaded, by name (once per
+    process). Loading imports the track package (about 1.7 s in a recorder that has not
+    imported it), so the channel calls this when RunInfo comes, before the first step,
+    not on the stepping path at the first frame."""
+    return tuple(
+        entry.load()
+        for entry in sorted(entry_points(group=ROUTE_ENTRY_POINTS), key=lambda e: e.name)
+    )
+
+
 def route_centre_line(scenario_yaml: str, origin_distance: float) -> dict | None:
     """The route's centre line in the channel's world frame from the first
     ``tankcar_cosim.route_centre_line`` entry point (by name) that knows the scenario, or
     None (module docstring)."""
-    for entry in sorted(entry_points(group=ROUTE_ENTRY_POINTS), key=lambda e: e.name):
-        line = entry.load()(scenario_yaml, origin_distance)
+    for function in route_centre_line_functions():
+        line = function(scenario_yaml, origin_distance)
         if line is not None:
             return line
     return None
@@ -155,6 +168,8 @@ class VisualChannel:
             self._scenario_yaml = (
                 record_decoder("tankcar_msgs/msg/RunInfo").decode(data).scenario_yaml
             )
+            if self._scenario_yaml and self.enabled:
+                route_centre_line_functions()  # the imports now, not at the first frame
 
     def complete(
         self, step: int, write: Callable[[str, bytes, int], None], epoch_offset_ns: int | None
