@@ -48,6 +48,10 @@ CONTROL_TOPICS = {
 
 
 class Sink(Protocol):
+    """Where the runner's records go. A sink may also have ``write_checked(topic, record,
+    latched)`` (same arguments): the runner then uses it for the records it has checked or
+    built itself, which the sink need not check again (BagSink)."""
+
     def write(self, topic: str, record: Any, latched: bool) -> None: ...
 
 
