@@ -48,6 +48,10 @@ CONTROL_TOPICS = {
 
 
 class Sink(Protocol):
+    """Where the runner's records go. A sink may also have ``write_checked(topic, record,
+    latched)`` (same arguments): the runner then uses it for the records it has checked or
+    built itself, which the sink need not check again (BagSink)."""
+
     def write(self, topic: str, record: Any, latched: bool) -> None: ...
 
 
@@ -113,6 +117,7 @@ class InProcessRunner:
         self.macro_step_ns = int(macro_step_ns)
         self.end_time_ns = end_time_ns
         self.sink = sink
+        self._write_checked = getattr(sink, "write_checked", None)
         self.run_info = run_info
         self.run_id = run_info.run_id if run_info is not None else run_id
         self.keep_history = keep_history
@@ -149,9 +154,17 @@ class InProcessRunner:
 
     # --- plumbing -------------------------------------------------------------------------
 
-    def _emit(self, topic: str, record: Any) -> None:
+    def _emit(self, topic: str, record: Any, checked: bool = True) -> None:
+        """To the sink and the history. ``checked``: the record passed check_record (the
+        participants' outputs, in check_outputs) or was built here from integers and texts
+        (StepCommand, StepDone, Clock), so a sink with ``write_checked`` does not check it
+        again (one check per record)."""
         if self.sink is not None:
-            self.sink.write(topic, record, topic in self._latched or topic == RUN_INFO_TOPIC)
+            latched = topic in self._latched or topic == RUN_INFO_TOPIC
+            if checked and self._write_checked is not None:
+                self._write_checked(topic, record, latched)
+            else:
+                self.sink.write(topic, record, latched)
         if self.keep_history:
             self.history.setdefault(topic, []).append(record)
 
@@ -234,7 +247,7 @@ class InProcessRunner:
         if self.end_time_ns is not None:
             n_steps = steps_for(int(self.end_time_ns), self.macro_step_ns)
         if self.run_info is not None:
-            self._emit(RUN_INFO_TOPIC, self.run_info)
+            self._emit(RUN_INFO_TOPIC, self.run_info, checked=False)  # the caller's
         init = StepCommand.PHASE_INITIALIZE
         self._command(init, 0)
         for name in self.schedule.initialize_order:
@@ -247,6 +260,11 @@ class InProcessRunner:
             except Exception as error:
                 self._abort(name, 0, init, error, t0)
             self._done(name, 0, init, StepDone.STATUS_OK, "", t0)
+        # the output ports of a step, per participant (declared once, class attributes)
+        step_ports = {
+            name: expected_outputs(self._by_name[name], phase_initialize=False)
+            for name in self.schedule.step_order
+        }
         k = 0
         end_reason = "end time reached"
         phase = StepCommand.PHASE_STEP
@@ -267,7 +285,7 @@ class InProcessRunner:
                 participant = self._by_name[name]
                 t0 = time.perf_counter_ns()
                 try:
-                    ports = expected_outputs(participant, phase_initialize=False)
+                    ports = step_ports[name]
                     result = as_step_result(
                         participant.do_step(
                             k,

@@ -32,12 +32,13 @@ topic the run lacks are left out (no vehicle: only the rails).
 
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Callable
 from importlib.metadata import entry_points
 
 from tankcar_cosim.bag.writer import BagWriter, qos_profile
-from tankcar_cosim.data_header import read_data_header
+from tankcar_cosim.data_header import header_end, read_data_header
 from tankcar_cosim.record_cdr import record_decoder
 from tankcar_cosim.topics import (
     CARGO_PROPERTIES_TOPIC,
@@ -93,12 +94,24 @@ def check_rate(rate_hz) -> float:
     return float(rate_hz)
 
 
+@functools.cache
+def route_centre_line_functions() -> tuple[Callable[[str, float], dict | None], ...]:
+    """The ``tankcar_cosim.route_centre_line`` entry points, loaded, by name (once per
+    process). Loading imports the track package (about 1.7 s in a recorder that has not
+    imported it), so the channel calls this when RunInfo comes, before the first step,
+    not on the stepping path at the first frame."""
+    return tuple(
+        entry.load()
+        for entry in sorted(entry_points(group=ROUTE_ENTRY_POINTS), key=lambda e: e.name)
+    )
+
+
 def route_centre_line(scenario_yaml: str, origin_distance: float) -> dict | None:
     """The route's centre line in the channel's world frame from the first
     ``tankcar_cosim.route_centre_line`` entry point (by name) that knows the scenario, or
     None (module docstring)."""
-    for entry in sorted(entry_points(group=ROUTE_ENTRY_POINTS), key=lambda e: e.name):
-        line = entry.load()(scenario_yaml, origin_distance)
+    for function in route_centre_line_functions():
+        line = function(scenario_yaml, origin_distance)
         if line is not None:
             return line
     return None
@@ -134,12 +147,14 @@ class VisualChannel:
             return {}
         return {topic: spec[0] for topic, spec in (VISUAL_TOPICS | LATCHED_VISUAL_TOPICS).items()}
 
-    def take(self, topic: str, data: bytes) -> None:
-        """A message of an input topic (others are ignored)."""
+    def take(self, topic: str, data: bytes, step: int | None = None) -> None:
+        """A message of an input topic (others are ignored). ``step``: the index of a
+        stepped sample, when the caller knows it (the recorder read its header, the
+        in-process sink encoded it); None: read from the bytes."""
         pending = self._pending.get(topic)
         if pending is not None:
             self._seen.add(topic)
-            pending[read_data_header(data).step] = data
+            pending[read_data_header(data).step if step is None else step] = data
         elif topic == CARGO_PROPERTIES_TOPIC:
             self._cargo = record_decoder("tankcar_msgs/msg/CargoProperties").decode(data)
             try:
@@ -153,6 +168,8 @@ class VisualChannel:
             self._scenario_yaml = (
                 record_decoder("tankcar_msgs/msg/RunInfo").decode(data).scenario_yaml
             )
+            if self._scenario_yaml and self.enabled:
+                route_centre_line_functions()  # the imports now, not at the first frame
 
     def complete(
         self, step: int, write: Callable[[str, bytes, int], None], epoch_offset_ns: int | None
@@ -171,7 +188,7 @@ class VisualChannel:
             data = tracks.get(index)
             if data is None:
                 continue
-            end = read_data_header(data).end
+            end = header_end(data)  # a sample taken (and so read) before
             distance = _TRACK_DISTANCE.unpack_from(data, end + _TRACK_DISTANCE_AFTER_HEADER)[0]
             if self._origin_distance is None:
                 self._origin_distance = distance
