@@ -50,9 +50,26 @@ CONTROL_TOPICS = {
 class Sink(Protocol):
     """Where the runner's records go. A sink may also have ``write_checked(topic, record,
     latched)`` (same arguments): the runner then uses it for the records it has checked or
-    built itself, which the sink need not check again (BagSink)."""
+    built itself, which the sink need not check again (BagSink); a subclass that overrides
+    ``write`` alone gets every record through it (:func:`checked_writer`)."""
 
     def write(self, topic: str, record: Any, latched: bool) -> None: ...
+
+
+def checked_writer(sink: Any):
+    """The sink's ``write_checked``, or None when every record must go through ``write``: a
+    sink without it, or a subclass that overrides ``write`` below the class that defines
+    ``write_checked`` (it intercepts records in ``write``, e.g. to count or drop them, and
+    would silently miss the checked ones)."""
+    method = getattr(sink, "write_checked", None)
+    if method is None:
+        return None
+    mro = type(sink).__mro__
+    owner_write = next((k for k in mro if "write" in vars(k)), None)
+    owner_checked = next((k for k in mro if "write_checked" in vars(k)), None)
+    if owner_write is None or owner_checked is None:
+        return method  # set on the instance: its own pairing
+    return method if issubclass(owner_checked, owner_write) else None
 
 
 class RunInterruptedError(RuntimeError):
@@ -117,7 +134,7 @@ class InProcessRunner:
         self.macro_step_ns = int(macro_step_ns)
         self.end_time_ns = end_time_ns
         self.sink = sink
-        self._write_checked = getattr(sink, "write_checked", None)
+        self._write_checked = checked_writer(sink)
         self.run_info = run_info
         self.run_id = run_info.run_id if run_info is not None else run_id
         self.keep_history = keep_history

@@ -136,3 +136,30 @@ def test_header_end_equals_the_checked_header_read(run_id, sender):
         record = RECORD_TYPES[type_name](run_id=run_id or "a", sender=sender or "b", step=5)
         data = record_encoder(type_name).encode(record)
         assert header_end(data) == read_data_header(data).end
+
+
+def test_a_sink_that_overrides_write_alone_gets_every_record_through_it():
+    """A BagSink subclass that intercepts ``write`` (to count, drop or kill at a record) must
+    see the records the runner checked itself too: the runner then does not use the
+    inherited ``write_checked`` (inprocess.checked_writer)."""
+    from tankcar_cosim.inprocess import checked_writer
+    from tankcar_cosim.inprocess_bag import BagSink
+
+    class Intercepting(BagSink):
+        def write(self, topic, record, latched):
+            super().write(topic, record, latched)
+
+    class Both(Intercepting):
+        def write_checked(self, topic, record, latched):
+            super().write_checked(topic, record, latched)
+
+    class Plain:
+        def write(self, topic, record, latched):
+            pass
+
+    plain_bag_sink = BagSink.__new__(BagSink)
+    assert checked_writer(plain_bag_sink) == plain_bag_sink.write_checked
+    assert checked_writer(Intercepting.__new__(Intercepting)) is None
+    both = Both.__new__(Both)
+    assert checked_writer(both) == both.write_checked
+    assert checked_writer(Plain()) is None
