@@ -64,6 +64,7 @@ def static_equilibrium(
     system.hold_prescribed_at(q)
     saved = system.contacts.friction_enabled.copy()
     system.contacts.friction_enabled[:] = False
+    system.contacts.changed()
     free = system.free_dof.copy()
     if held_dof is not None:
         free &= ~np.asarray(held_dof, dtype=bool)
@@ -98,6 +99,7 @@ def static_equilibrium(
         )
     finally:
         system.contacts.friction_enabled[:] = saved
+        system.contacts.changed()
         system.contacts.reset_friction_state()
 
 

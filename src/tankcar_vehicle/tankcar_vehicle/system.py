@@ -42,6 +42,14 @@ def same_array(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
+def _same_key(a: tuple, b: tuple) -> bool:
+    """Two ``MultibodySystem._multirate_key`` tuples match: equal numbers, the same split
+    tuple and the same array objects (identity: an array rebound to a new object is a
+    change even with equal values; the cache keeps the old objects alive, so an identity
+    cannot be reused while it is compared)."""
+    return a[0] == b[0] and a[1] is b[1] and all(x is y for x, y in zip(a[2], b[2], strict=True))
+
+
 class SystemStateError(ValueError):
     """A state vector has the wrong size or holds non-finite values."""
 
@@ -143,6 +151,7 @@ class MultibodySystem:
         self.reuse_step_arrays = True
         self._split_cache: tuple | None = None
         self._single_rate_arrays: tuple | None = None
+        self._multirate_cache: tuple | None = None
         self._workspace: tuple | None = None
         self._build_incidence()
 
@@ -179,6 +188,7 @@ class MultibodySystem:
         self.contacts.shift_body_origin(index, shift)
         self.springs.base_local_lower[self.springs.lower == index] -= shift
         self.springs.base_local_upper[self.springs.upper == index] -= shift
+        self.springs.changed()
 
     # ---- state helpers -----------------------------------------------------------------
     def zero_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -466,14 +476,32 @@ class MultibodySystem:
         model arrays, fast model arrays (gravity 0: it stays with the slow forces), fast
         contact indices, slow contact indices). ``cycles`` 0: the semi-implicit Euler
         sub-step (the arrays are then not used: with ``reuse_step_arrays`` the same
-        placeholder tuple is handed out every step). With ``cycles`` > 0 copies of the
-        model's current arrays, so made again for every step (friction or damping may have
-        been switched); the split itself is reused (``_split``)."""
-        if int(cycles) == 0 and self.reuse_step_arrays:
+        placeholder tuple is handed out every step). With ``cycles`` > 0 the slow and fast
+        model arrays are copies of the model's arrays; with ``reuse_step_arrays`` they are
+        made again only when they can differ (``_multirate_key``: the cycle count, the
+        split, the version counters of the contacts and springs, which every switch of
+        friction or damping bumps, and the identity of the model's arrays), otherwise the
+        tuple of the previous step is handed out again."""
+        cycles = int(cycles)
+        if not self.reuse_step_arrays:
+            return self._multirate_arrays(cycles)
+        if cycles == 0:
             if self._single_rate_arrays is None:
                 self._single_rate_arrays = self._multirate_arrays(0)
             return self._single_rate_arrays
-        return self._multirate_arrays(cycles)
+        key = self._multirate_key(cycles)
+        cached = self._multirate_cache
+        if cached is not None and _same_key(cached[0], key):
+            return cached[1]
+        arrays = self._multirate_arrays(cycles)
+        self._multirate_cache = (key, arrays)
+        return arrays
+
+    def _multirate_key(self, cycles: int) -> tuple:
+        """What the copies of ``multirate_arrays`` depend on: compared by value for the
+        numbers, by identity for the split and the model's arrays (``_same_key``)."""
+        numbers = (cycles, self.contacts.version, self.springs.version, self.gravity)
+        return numbers, self._split(), self._all_model_arrays()
 
     def _multirate_arrays(self, cycles: int) -> tuple:
         fast, fast_c, slow_c, fast_s, slow_s = self._split()

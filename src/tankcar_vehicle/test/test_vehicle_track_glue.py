@@ -182,3 +182,76 @@ def test_same_array_is_a_bit_for_bit_comparison():
     assert not same_array(np.zeros(3), np.zeros(3, dtype=np.float32))
     flags = np.array([True, False, True])
     assert same_array(flags, flags.copy()) and not same_array(flags, ~flags)
+
+
+def _switched_run(reuse: bool, switch: bool, duration_s: float = 0.06):
+    """The multi-rate car 0.06 s through the kick; with ``switch`` the wedges' friction goes
+    off and the centre plates' damping off after 0.02 s (ContactSet.set_friction,
+    set_damping), in the middle of the run, where cached copies would go stale."""
+    car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded", "integrator": "multirate"})
+    car.system.reuse_step_arrays = reuse
+    rows = []
+
+    def observe(k, c):
+        if switch and k == 10:
+            c.system.contacts.set_friction(False, ["wedge"])
+            c.system.contacts.set_damping(False, ["centre_plate"])
+        rows.append(c.wheel_rail()["vertical_force"].copy())
+
+    drive(car, TrackCore.from_dict(CROSSOVER), duration_s, observe=observe)
+    integ = car.vehicle.integrator
+    return np.array(rows), integ.q.copy(), integ.u.copy(), car.system.contacts.stretch.copy()
+
+
+def test_multirate_arrays_are_made_again_only_when_the_elements_change():
+    """With reuse_step_arrays the multi-rate element copies are one tuple handed out again
+    while nothing changed, and a new one, equal to a fresh build, after every switch of
+    friction or damping, a direct write announced by ``changed()``, a rebound array or
+    another cycle count."""
+    system = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded"}).system
+    first = system.multirate_arrays(3)
+    assert system.multirate_arrays(3) is first
+
+    def fresh_equal(arrays, cycles):
+        reference = system._multirate_arrays(cycles)
+        assert arrays[0] == reference[0]
+        for part, ref in zip(arrays[1:], reference[1:], strict=True):
+            if isinstance(part, tuple):
+                for x, y in zip(part, ref, strict=True):
+                    assert np.array_equal(x, y)
+            else:
+                assert np.array_equal(part, ref)
+
+    fresh_equal(first, 3)
+    contacts, springs = system.contacts, system.springs
+    changes = (
+        lambda: contacts.set_friction(False, ["wedge"]),
+        lambda: contacts.set_damping(False, ["centre_plate"]),
+        lambda: (contacts.stiffness.__imul__(1.5), contacts.changed()),
+        lambda: (springs.free_deflection.__iadd__(1e-4), springs.changed()),
+        lambda: setattr(contacts, "mu_static", contacts.mu_static * 0.5),
+    )
+    previous = first
+    for change in changes:
+        change()
+        arrays = system.multirate_arrays(3)
+        assert arrays is not previous
+        fresh_equal(arrays, 3)
+        assert system.multirate_arrays(3) is arrays
+        previous = arrays
+    other = system.multirate_arrays(4)
+    assert other is not previous and other[0] == 4
+    system.reuse_step_arrays = False
+    assert system.multirate_arrays(4) is not system.multirate_arrays(4)
+
+
+def test_friction_switched_mid_run_reaches_the_reused_multirate_arrays():
+    """Friction and damping switched off in the middle of a multi-rate run: the reused
+    arrays give the fresh-arrays run bit for bit, and the switch changes the run (so a
+    stale copy could not pass)."""
+    reused, fresh = _switched_run(True, True), _switched_run(False, True)
+    for a, b in zip(reused, fresh, strict=True):
+        assert np.array_equal(a, b)
+    unswitched = _switched_run(True, False)
+    assert np.array_equal(reused[0][:10], unswitched[0][:10])
+    assert not np.array_equal(reused[0][11:], unswitched[0][11:])

@@ -66,6 +66,15 @@ class ContactSet:
     def __init__(self):
         self._rows: list[dict] = []
         self.groups: dict[str, np.ndarray] = {}
+        #: bumped by every method that changes the element arrays (geometry, parameters,
+        #: friction/damping switches): whoever keeps copies of them (the multi-rate split's
+        #: arrays, MultibodySystem.multirate_arrays) makes them again when it moved. Code
+        #: that writes the arrays directly after the first step must call ``changed()``.
+        self.version = 0
+
+    def changed(self) -> None:
+        """The element arrays were written directly: copies of them are out of date."""
+        self.version += 1
 
     # ---- assembly (setup time) -----------------------------------------------------
     def add(
@@ -135,11 +144,13 @@ class ContactSet:
         self.groups = {g: np.flatnonzero(self.group_of == g) for g in dict.fromkeys(self.group_of)}
         self.stretch = np.zeros((self.count, 2))
         self.slipping = np.zeros(self.count, dtype=bool)
+        self.changed()
 
     def shift_body_origin(self, body: int, shift: np.ndarray) -> None:
         """Re-express local points of ``body`` after its centre moved by ``shift``."""
         self.point_local[self.point_body == body] -= shift
         self.plane_local[self.plane_body == body] -= shift
+        self.changed()
 
     def reference_rest_gaps(self, penetration: np.ndarray) -> np.ndarray:
         """Move the plane of every contact with a ``rest_gap`` along its normal so that its
@@ -148,15 +159,18 @@ class ContactSet:
         shift = np.where(np.isnan(self.rest_gap), 0.0, -penetration - self.rest_gap)
         shift = np.nan_to_num(shift)
         self.plane_local += shift[:, None] * self.normal_local
+        self.changed()
         return shift
 
     def set_friction(self, enabled: bool, groups: list[str] | None = None) -> None:
         mask = self._mask(groups)
         self.friction_enabled[mask] = enabled
+        self.changed()
 
     def set_damping(self, enabled: bool, groups: list[str] | None = None) -> None:
         mask = self._mask(groups)
         self.damping_enabled[mask] = enabled
+        self.changed()
 
     def _mask(self, groups):
         if groups is None:

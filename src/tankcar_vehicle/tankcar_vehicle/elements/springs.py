@@ -120,6 +120,12 @@ class SpringGroups:
         # seat sits `preload` above the free-state geometry, d0 = (0, 0, +preload).
         self.free_deflection = np.zeros((self.count, 6))
         self.free_deflection[:, 2] = self.preload_compression
+        #: bumped when the arrays change (ContactSet.version); direct writers call changed()
+        self.version = 0
+
+    def changed(self) -> None:
+        """The arrays were written directly: copies of them are out of date."""
+        self.version += 1
 
     def deflection(self, position, rotation, velocity, omega_world):
         """Relative displacement d (n, 6) in the lower body's frame, and the base points."""
