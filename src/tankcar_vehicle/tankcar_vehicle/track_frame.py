@@ -83,6 +83,12 @@ TRACK_ARRAY_FIELDS = (
     + IRREGULARITY_RATE_FIELDS
 )
 
+#: TrackFrame.start_step's table rows of the irregularities and their rates (contiguous)
+IRREGULARITY_ROWS = slice(5, 9)
+IRREGULARITY_RATE_ROWS = slice(9, 13)
+assert TRACK_ARRAY_FIELDS[IRREGULARITY_ROWS] == IRREGULARITY_FIELDS
+assert TRACK_ARRAY_FIELDS[IRREGULARITY_RATE_ROWS] == IRREGULARITY_RATE_FIELDS
+
 
 #: The frame's own path at the car body point (TrackFrame.path): curvature and cant angle
 #: of the moving-average centre line and their derivatives in the route distance.
@@ -210,6 +216,12 @@ def _array(record, name: str) -> np.ndarray:
 def _arrays(record, names) -> dict:
     """``{name: _array(record, name)}`` checked at once (one table, one finiteness test);
     on any problem the fields are checked one by one so that the error names the field."""
+    return _table(record, names)[0]
+
+
+def _table(record, names) -> tuple[dict, np.ndarray]:
+    """(``_arrays(record, names)``, the same values as one (len(names), POINT_COUNT) table
+    whose rows the dictionary's arrays are)."""
     rows = []
     for name in names:
         try:
@@ -225,8 +237,9 @@ def _arrays(record, names) -> dict:
         or table.shape != (len(rows), POINT_COUNT)
         or not math.isfinite(float(np.add.reduce(table, axis=None)))
     ):
-        return {name: _array(record, name) for name in names}
-    return dict(zip(names, table, strict=True))
+        values = {name: _array(record, name) for name in names}
+        table = np.array([values[name] for name in names])
+    return dict(zip(names, table, strict=True)), table
 
 
 def _scalar(record, name: str) -> float:
@@ -268,6 +281,11 @@ class TrackFrame:
         self.memory = RouteMemory()
         self.cant_memory = RouteMemory()  # cant angle samples (their integral: frame roll)
         self._order = np.argsort(self.point_x)
+        self._front = int(np.argmax(self.point_x))  # the point that extends the memory
+        self._point_x_list = self.point_x.tolist()
+        #: start_step's checks of the TrackInput (point spacing, cant range) and the front
+        #: point's cant angle on Python floats; False: the numpy form (same numbers)
+        self.checks_in_python = True
         self.started = False
         self.t0 = 0.0
         self.s_start = 0.0
@@ -335,21 +353,39 @@ class TrackFrame:
     # ---- macro step ----------------------------------------------------------------------
     def start_step(self, t: float, record) -> None:
         """Take TrackInput(k) at time t = t_k (seconds)."""
-        values = _arrays(record, TRACK_ARRAY_FIELDS)
+        values, table = _table(record, TRACK_ARRAY_FIELDS)
         distance = _scalar(record, "distance")
         speed = _scalar(record, "speed")
         acceleration = _scalar(record, "acceleration")
-        spacing = values["s"] - values["s"][CAR_BODY_POINT]
-        mismatch = np.max(np.abs(spacing - self.point_x))
+        # checks_in_python False: the numpy form, the reference (test_vehicle_track_glue.py)
+        if self.checks_in_python:
+            s = table[0].tolist()
+            s_c = s[CAR_BODY_POINT]
+            mismatch = max(
+                abs(s_i - s_c - x_i) for s_i, x_i in zip(s, self._point_x_list, strict=True)
+            )
+        else:
+            spacing = values["s"] - values["s"][CAR_BODY_POINT]
+            mismatch = np.max(np.abs(spacing - self.point_x))
         if mismatch > self.point_tolerance:
+            spacing = values["s"] - values["s"][CAR_BODY_POINT]
             raise TrackInputError(
                 f"TrackInput point spacing {np.round(spacing, 4).tolist()} m does not match the "
                 f"vehicle's wheelset positions {np.round(self.point_x, 4).tolist()} m "
                 f"(track car.bogie_centre_distance / wheel_base vs the vehicle file's "
                 f"geometry.bogie_centre_distance_m / wheelbase_m)"
             )
-        phi = cant_angle(values["cant"], self.rail_centre_distance)  # range check too
-        front = int(np.argmax(self.point_x))
+        front = self._front
+        if self.checks_in_python and self.started:
+            # only the front point's cant angle is needed; its range check and arcsin as in
+            # cant_angle (same division, elementwise arcsin, exact negation)
+            ratio = values["cant"] / self.rail_centre_distance
+            if max(map(abs, ratio.tolist())) >= 1.0:
+                cant_angle(values["cant"], self.rail_centre_distance)  # raises, names it
+            phi_front = -float(np.arcsin(ratio)[front])
+        else:
+            phi = cant_angle(values["cant"], self.rail_centre_distance)  # range check too
+            phi_front = phi[front]
         if not self.started:
             for i in self._order:  # everything under the car at the start, rear to front
                 self.memory.add(values["s"][i], values["curvature"][i])
@@ -357,9 +393,10 @@ class TrackFrame:
             self.s_start = distance
             self.started = True
         self.memory.add(values["s"][front], values["curvature"][front])
-        self.cant_memory.add(values["s"][front], phi[front])
+        self.cant_memory.add(values["s"][front], phi_front)
         self.t0, self.distance, self.speed, self.acceleration = t, distance, speed, acceleration
         self.values = values
+        self._table = table
         if self.use_compiled and self.compiled_start_step:
             self._start_step_compiled()
             return
@@ -406,8 +443,8 @@ class TrackFrame:
             val["curvature_rate"],
             val["cant"],
             val["cant_rate"],
-            np.array([val[f] for f in IRREGULARITY_FIELDS]),
-            np.array([val[r] for r in IRREGULARITY_RATE_FIELDS]),
+            self._table[IRREGULARITY_ROWS],
+            self._table[IRREGULARITY_RATE_ROWS],
             float(v),
             float(a),
             self.rail_centre_distance,

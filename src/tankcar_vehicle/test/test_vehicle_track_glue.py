@@ -40,11 +40,18 @@ CROSSOVER = {
 WHEEL_FIELDS = ("vertical_force", "lateral_force", "longitudinal_creep_force")
 
 
-def _run(integrator: str, reuse: bool, duration_s: float = 0.1, compiled_start=True):
+def _run(
+    integrator: str,
+    reuse: bool,
+    duration_s: float = 0.1,
+    compiled_start=True,
+    checks_in_python=True,
+):
     car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded", "integrator": integrator})
     assert car.use_fused
     car.system.reuse_step_arrays = reuse
     car.frame.compiled_start_step = compiled_start
+    car.frame.checks_in_python = checks_in_python
     rows = []
 
     def observe(k, c):
@@ -92,6 +99,50 @@ def test_compiled_frame_step_gives_bit_identical_runs(integrator):
     assert np.abs(compiled[0][:, :8]).max() > 1e4
     for a, b in zip(compiled, python, strict=True):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("compiled_start", [True, False])
+def test_track_input_checks_on_floats_give_bit_identical_runs(compiled_start):
+    """start_step's point-spacing and cant checks and the front cant angle on Python floats
+    (``checks_in_python``, default) against their numpy form: the same 0.1 s through the
+    kick, every output and the end state equal exactly."""
+    floats = _run("symplectic_euler", True, compiled_start=compiled_start)
+    numpy_form = _run(
+        "symplectic_euler", True, compiled_start=compiled_start, checks_in_python=False
+    )
+    assert np.abs(floats[0][:, :8]).max() > 1e4
+    for a, b in zip(floats, numpy_form, strict=True):
+        assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("checks_in_python", [True, False])
+@pytest.mark.parametrize(
+    "field, change, message",
+    [
+        ("s", lambda s: s + np.array([0.0, 0.0, 0.01, 0.0, 0.0]), "point spacing"),
+        ("cant", lambda c: np.full(5, 1.6), "exceeds the rail-centre distance"),
+        ("cant_rate", lambda c: np.array([0.0, np.nan, 0.0, 0.0, 0.0]), "cant_rate"),
+    ],
+)
+def test_bad_track_input_is_named_by_both_check_forms(checks_in_python, field, change, message):
+    """A TrackInput whose points do not match the wheelsets, whose cant exceeds the
+    rail-centre distance or that holds NaN is refused with the same error by both forms,
+    on the first step and on a later one."""
+    from tankcar_vehicle.track_frame import TrackInputError
+
+    for later in (False, True):
+        car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded"})
+        car.frame.checks_in_python = checks_in_python
+        car.initialize()
+        track = TrackCore.from_dict(CROSSOVER)
+        track.initialize(0)
+        record = track.do_step(0, 0, 2_000_000, None)
+        if later:
+            car.do_step(2e-3, record)
+            record = track.do_step(1, 2_000_000, 2_000_000, None)
+        setattr(record, field, change(np.array(getattr(record, field), float)))
+        with pytest.raises(TrackInputError, match=message):
+            car.frame.start_step(car.vehicle.integrator.t, record)
 
 
 def test_compiled_frame_step_equals_the_python_sequence_in_a_canted_curve():
