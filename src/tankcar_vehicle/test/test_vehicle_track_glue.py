@@ -40,11 +40,18 @@ CROSSOVER = {
 WHEEL_FIELDS = ("vertical_force", "lateral_force", "longitudinal_creep_force")
 
 
-def _run(integrator: str, reuse: bool, duration_s: float = 0.1, compiled_start=True):
+def _run(
+    integrator: str,
+    reuse: bool,
+    duration_s: float = 0.1,
+    compiled_start=True,
+    checks_in_python=True,
+):
     car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded", "integrator": integrator})
     assert car.use_fused
     car.system.reuse_step_arrays = reuse
     car.frame.compiled_start_step = compiled_start
+    car.frame.checks_in_python = checks_in_python
     rows = []
 
     def observe(k, c):
@@ -92,6 +99,50 @@ def test_compiled_frame_step_gives_bit_identical_runs(integrator):
     assert np.abs(compiled[0][:, :8]).max() > 1e4
     for a, b in zip(compiled, python, strict=True):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("compiled_start", [True, False])
+def test_track_input_checks_on_floats_give_bit_identical_runs(compiled_start):
+    """start_step's point-spacing and cant checks and the front cant angle on Python floats
+    (``checks_in_python``, default) against their numpy form: the same 0.1 s through the
+    kick, every output and the end state equal exactly."""
+    floats = _run("symplectic_euler", True, compiled_start=compiled_start)
+    numpy_form = _run(
+        "symplectic_euler", True, compiled_start=compiled_start, checks_in_python=False
+    )
+    assert np.abs(floats[0][:, :8]).max() > 1e4
+    for a, b in zip(floats, numpy_form, strict=True):
+        assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("checks_in_python", [True, False])
+@pytest.mark.parametrize(
+    "field, change, message",
+    [
+        ("s", lambda s: s + np.array([0.0, 0.0, 0.01, 0.0, 0.0]), "point spacing"),
+        ("cant", lambda c: np.full(5, 1.6), "exceeds the rail-centre distance"),
+        ("cant_rate", lambda c: np.array([0.0, np.nan, 0.0, 0.0, 0.0]), "cant_rate"),
+    ],
+)
+def test_bad_track_input_is_named_by_both_check_forms(checks_in_python, field, change, message):
+    """A TrackInput whose points do not match the wheelsets, whose cant exceeds the
+    rail-centre distance or that holds NaN is refused with the same error by both forms,
+    on the first step and on a later one."""
+    from tankcar_vehicle.track_frame import TrackInputError
+
+    for later in (False, True):
+        car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded"})
+        car.frame.checks_in_python = checks_in_python
+        car.initialize()
+        track = TrackCore.from_dict(CROSSOVER)
+        track.initialize(0)
+        record = track.do_step(0, 0, 2_000_000, None)
+        if later:
+            car.do_step(2e-3, record)
+            record = track.do_step(1, 2_000_000, 2_000_000, None)
+        setattr(record, field, change(np.array(getattr(record, field), float)))
+        with pytest.raises(TrackInputError, match=message):
+            car.frame.start_step(car.vehicle.integrator.t, record)
 
 
 def test_compiled_frame_step_equals_the_python_sequence_in_a_canted_curve():
@@ -182,3 +233,76 @@ def test_same_array_is_a_bit_for_bit_comparison():
     assert not same_array(np.zeros(3), np.zeros(3, dtype=np.float32))
     flags = np.array([True, False, True])
     assert same_array(flags, flags.copy()) and not same_array(flags, ~flags)
+
+
+def _switched_run(reuse: bool, switch: bool, duration_s: float = 0.06):
+    """The multi-rate car 0.06 s through the kick; with ``switch`` the wedges' friction goes
+    off and the centre plates' damping off after 0.02 s (ContactSet.set_friction,
+    set_damping), in the middle of the run, where cached copies would go stale."""
+    car = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded", "integrator": "multirate"})
+    car.system.reuse_step_arrays = reuse
+    rows = []
+
+    def observe(k, c):
+        if switch and k == 10:
+            c.system.contacts.set_friction(False, ["wedge"])
+            c.system.contacts.set_damping(False, ["centre_plate"])
+        rows.append(c.wheel_rail()["vertical_force"].copy())
+
+    drive(car, TrackCore.from_dict(CROSSOVER), duration_s, observe=observe)
+    integ = car.vehicle.integrator
+    return np.array(rows), integ.q.copy(), integ.u.copy(), car.system.contacts.stretch.copy()
+
+
+def test_multirate_arrays_are_made_again_only_when_the_elements_change():
+    """With reuse_step_arrays the multi-rate element copies are one tuple handed out again
+    while nothing changed, and a new one, equal to a fresh build, after every switch of
+    friction or damping, a direct write announced by ``changed()``, a rebound array or
+    another cycle count."""
+    system = TankCarOnTrack.from_dict({"vehicle": "tankcar_loaded"}).system
+    first = system.multirate_arrays(3)
+    assert system.multirate_arrays(3) is first
+
+    def fresh_equal(arrays, cycles):
+        reference = system._multirate_arrays(cycles)
+        assert arrays[0] == reference[0]
+        for part, ref in zip(arrays[1:], reference[1:], strict=True):
+            if isinstance(part, tuple):
+                for x, y in zip(part, ref, strict=True):
+                    assert np.array_equal(x, y)
+            else:
+                assert np.array_equal(part, ref)
+
+    fresh_equal(first, 3)
+    contacts, springs = system.contacts, system.springs
+    changes = (
+        lambda: contacts.set_friction(False, ["wedge"]),
+        lambda: contacts.set_damping(False, ["centre_plate"]),
+        lambda: (contacts.stiffness.__imul__(1.5), contacts.changed()),
+        lambda: (springs.free_deflection.__iadd__(1e-4), springs.changed()),
+        lambda: setattr(contacts, "mu_static", contacts.mu_static * 0.5),
+    )
+    previous = first
+    for change in changes:
+        change()
+        arrays = system.multirate_arrays(3)
+        assert arrays is not previous
+        fresh_equal(arrays, 3)
+        assert system.multirate_arrays(3) is arrays
+        previous = arrays
+    other = system.multirate_arrays(4)
+    assert other is not previous and other[0] == 4
+    system.reuse_step_arrays = False
+    assert system.multirate_arrays(4) is not system.multirate_arrays(4)
+
+
+def test_friction_switched_mid_run_reaches_the_reused_multirate_arrays():
+    """Friction and damping switched off in the middle of a multi-rate run: the reused
+    arrays give the fresh-arrays run bit for bit, and the switch changes the run (so a
+    stale copy could not pass)."""
+    reused, fresh = _switched_run(True, True), _switched_run(False, True)
+    for a, b in zip(reused, fresh, strict=True):
+        assert np.array_equal(a, b)
+    unswitched = _switched_run(True, False)
+    assert np.array_equal(reused[0][:10], unswitched[0][:10])
+    assert not np.array_equal(reused[0][11:], unswitched[0][11:])
