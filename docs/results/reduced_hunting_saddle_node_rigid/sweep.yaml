@@ -25,3 +25,10 @@ measures:
   - saddle_node_speed_m_per_s
   - hunting_peak_amplitude_m
   - cargo_total_mass_kg
+report:
+  reduced: >-
+    Rigid cargo only, at 74 % and 97 %, the fills where this model's loaded car hunts below
+    45 m/s; the deceleration starts at 45 m/s (above both Hopf speeds, 43.24 and 41.13 m/s)
+    instead of 40 m/s and ends at 25 m/s instead of 10 m/s (the 3800 m route): 100 s
+    simulated per run instead of 150 s.
+  full_study: study_hunting_saddle_node.yaml
