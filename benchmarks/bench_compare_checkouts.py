@@ -3,7 +3,8 @@
 Run: ``python benchmarks/bench_compare_checkouts.py OTHER_ROOT [--duration 2] [--rounds 2]
 [--skip-ros] [--breakdown]`` (no environment needed: each measurement sources the
 ``scripts/env.sh`` of its checkout in a fresh shell; OTHER_ROOT is a built checkout, e.g.
-``git worktree add --detach /tmp/base main`` + ``make setup`` there).
+``git worktree add --detach ../tankcar-base main`` + ``make setup`` there, a path beside
+this checkout).
 
 Each round measures, for the other checkout then this one: the crossover
 ``src/tankcar_track/scenarios/switch_300_1_11.yaml`` with its default settings for
