@@ -342,3 +342,26 @@ def create_participant(
     participant.name = name
     participant.configure(build_config(cls, section, explicit_parameters or {}, where))
     return participant
+
+
+def scenario_participants(scenario: Any) -> list[Participant]:
+    """Every participant of a loaded scenario (:func:`tankcar_cosim.scenario.load_scenario`),
+    created and configured from its section and parameters, in the scenario's order: what
+    ``tankcar run --in-process`` runs, and what a test or benchmark that runs a scenario in
+    one process should run."""
+    participants = []
+    for entry in scenario.participants:
+        if not entry.participant_class:
+            raise ConfigurationError(
+                f"{scenario.path}: participant '{entry.name}' has no 'class' (needed in-process)"
+            )
+        participants.append(
+            create_participant(
+                load_participant_class(entry.participant_class),
+                entry.name,
+                scenario.section(entry.config_section),
+                entry.parameters,
+                f"{scenario.path}, participant {entry.name}",
+            )
+        )
+    return participants

@@ -153,24 +153,9 @@ def run_in_process(scenario: Scenario, out: Path | None, quiet: bool = False) ->
     from tankcar_cosim.inprocess import InProcessRunner, RunAbortedError, RunInterruptedError
     from tankcar_cosim.inprocess_bag import BagSink
     from tankcar_cosim.messages import RunInfo
-    from tankcar_cosim.participant import create_participant, load_participant_class
+    from tankcar_cosim.participant import scenario_participants
 
-    participants = []
-    for entry in scenario.participants:
-        if not entry.participant_class:
-            raise ConfigurationError(
-                f"{scenario.path}: participant '{entry.name}' has no 'class' (needed in-process)"
-            )
-        cls = load_participant_class(entry.participant_class)
-        participants.append(
-            create_participant(
-                cls,
-                entry.name,
-                scenario.section(entry.config_section),
-                entry.parameters,
-                f"{scenario.path}, participant {entry.name}",
-            )
-        )
+    participants = scenario_participants(scenario)
     fields = run_info_fields(scenario)
     info = RunInfo(
         run_id=uuid.uuid4().hex,

@@ -19,34 +19,30 @@ import argparse
 import time
 
 import numpy as np
-import yaml
 from scipy.signal import butter, sosfiltfilt
 
 from tankcar_cosim.inprocess import InProcessRunner
-from tankcar_cosim.participant import build_config
-from tankcar_slosh.participant import SloshParticipant
-from tankcar_track.participant import TrackParticipant
+from tankcar_cosim.participant import scenario_participants
+from tankcar_cosim.scenario import load_scenario
 from tankcar_track.scenario import resolve_scenario_path
-from tankcar_vehicle.participant import VehicleParticipant
+
+#: The first turnout with a 20 m approach: the car starts on tangent.
+APPROACH_OVERRIDE = "track.route.0.length=20.0"
+
+
+def crossover_participants() -> list:
+    """Track, vehicle and cargo of switch_300_1_11.yaml, approach shortened."""
+    scenario = load_scenario(resolve_scenario_path("switch_300_1_11"), [APPROACH_OVERRIDE])
+    return scenario_participants(scenario)
 
 
 def run(macro_step_ms: float, duration_s: float, cargo_every: int = 1) -> dict:
-    document = yaml.safe_load(resolve_scenario_path("switch_300_1_11").read_text())
-    track_section = dict(document["track"])
-    track_section["route"] = [dict(document["track"]["route"][0], length=20.0)] + list(
-        document["track"]["route"][1:]
-    )
-    track = TrackParticipant()
-    track.configure(build_config(TrackParticipant, track_section, {}))
-    cargo = SloshParticipant()
-    cargo.configure(build_config(SloshParticipant, document["cargo"], {}))
-    vehicle = VehicleParticipant()
-    vehicle.configure(build_config(VehicleParticipant, document["vehicle"], {}))
+    participants = crossover_participants()
     macro_step_ns = round(macro_step_ms * 1e6)
     steps = round(duration_s * 1e9 / macro_step_ns)
     start = time.process_time()
     result = InProcessRunner(
-        [track, cargo, vehicle],
+        participants,
         macro_step_ns,
         steps * macro_step_ns,
         keep_history=True,

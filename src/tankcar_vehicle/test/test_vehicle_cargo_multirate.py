@@ -10,18 +10,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import yaml
 from scipy.signal import butter, sosfiltfilt
 
 from tankcar_cosim.inprocess import InProcessRunner
-from tankcar_cosim.participant import build_config
+from tankcar_cosim.participant import scenario_participants
+from tankcar_cosim.scenario import load_scenario
 from tankcar_vehicle.participant import VehicleParticipant, extrapolated_wrench
 
 pytest.importorskip("tankcar_track")
 pytest.importorskip("tankcar_slosh")
-from tankcar_slosh.participant import SloshParticipant  # noqa: E402
-from tankcar_track.participant import TrackParticipant  # noqa: E402
 from tankcar_track.scenario import resolve_scenario_path  # noqa: E402
+
+#: The crossover's first turnout with a 20 m approach (the car starts on tangent).
+APPROACH_20_M = "track.route.0.length=20.0"
 
 
 def test_extrapolated_wrench_is_the_line_through_the_two_newest_wrenches():
@@ -64,22 +65,13 @@ def crossover_peaks(macro_step_ms: float, cargo_step_ms: float, duration_s: floa
     """(peak |car body roll| [rad], peak unloading (Q0 - Q)/Q0 of the wheel loads low-passed
     at 20 Hz (4th-order Butterworth, zero phase, as the SPEC 4.4 tests), peak |lateral slosh
     force at O| [N]) of the crossover run with the cargo coupled every ``cargo_step_ms``."""
-    document = yaml.safe_load(resolve_scenario_path("switch_300_1_11").read_text())
-    track_section = dict(document["track"])
-    track_section["route"] = [dict(document["track"]["route"][0], length=20.0)] + list(
-        document["track"]["route"][1:]
-    )
-    track = TrackParticipant()
-    track.configure(build_config(TrackParticipant, track_section, {}))
-    cargo = SloshParticipant()
-    cargo.configure(build_config(SloshParticipant, document["cargo"], {}))
-    vehicle = VehicleParticipant()
-    vehicle.configure(build_config(VehicleParticipant, document["vehicle"], {}))
+    first_turnout = load_scenario(resolve_scenario_path("switch_300_1_11"), [APPROACH_20_M])
+    participants = scenario_participants(first_turnout)
     macro_step_ns = round(macro_step_ms * 1e6)
     every = round(cargo_step_ms / macro_step_ms)
     steps = round(duration_s * 1e9 / macro_step_ns)
     run = InProcessRunner(
-        [track, cargo, vehicle],
+        participants,
         macro_step_ns,
         steps * macro_step_ns,
         keep_history=True,

@@ -12,7 +12,8 @@ import yaml
 from scipy.signal import butter, sosfiltfilt
 
 from tankcar_cosim.inprocess import InProcessRunner
-from tankcar_cosim.participant import build_config
+from tankcar_cosim.participant import build_config, scenario_participants
+from tankcar_cosim.scenario import load_scenario
 from tankcar_vehicle.drive import drive
 from tankcar_vehicle.model import total_mass
 from tankcar_vehicle.on_track import TankCarOnTrack
@@ -22,6 +23,9 @@ pytest.importorskip("tankcar_track")
 from tankcar_track.core import TrackCore  # noqa: E402
 from tankcar_track.participant import TrackParticipant  # noqa: E402
 from tankcar_track.scenario import resolve_scenario_path  # noqa: E402
+
+#: The crossover's first turnout with a 20 m approach (the car starts on tangent).
+APPROACH_20_M = "track.route.0.length=20.0"
 
 EMPTY_WAGON = {
     "vehicle": "tankcar_empty",
@@ -221,21 +225,11 @@ def coupled_switch_run(macro_step_ns: int, duration_s: float = 4.0, sample_every
     contact resonances (hundreds of Hz), which output sampling at 1 or 2 ms aliases.
     ``sample_every`` = n: the unloading from every n-th output sample only (t = 0, n dt,
     ...), i.e. the record a macro step n times longer would have."""
-    slosh = pytest.importorskip("tankcar_slosh.participant")
-    document = yaml.safe_load(resolve_scenario_path("switch_300_1_11").read_text())
-    track_section = dict(document["track"])
-    track_section["route"] = [dict(document["track"]["route"][0], length=20.0)] + list(
-        document["track"]["route"][1:]
-    )
-    track = TrackParticipant()
-    track.configure(build_config(TrackParticipant, track_section, {}))
-    cargo = slosh.SloshParticipant()
-    cargo.configure(build_config(slosh.SloshParticipant, document["cargo"], {}))
-    vehicle = VehicleParticipant()
-    vehicle.configure(build_config(VehicleParticipant, document["vehicle"], {}))
+    pytest.importorskip("tankcar_slosh.participant")
+    scenario = load_scenario(resolve_scenario_path("switch_300_1_11"), [APPROACH_20_M])
     steps = round(duration_s * 1e9 / macro_step_ns)
     run = InProcessRunner(
-        [track, cargo, vehicle], macro_step_ns, steps * macro_step_ns, keep_history=True
+        scenario_participants(scenario), macro_step_ns, steps * macro_step_ns, keep_history=True
     ).run()
     roll = np.array([r.car_body_roll for r in run.history["/tankcar/vehicle_state"]])
     contacts = run.history["/tankcar/wheel_rail"]
