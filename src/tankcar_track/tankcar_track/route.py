@@ -172,9 +172,7 @@ class Route:
         """Heading, curvature, cant, their s-derivatives and the position at distances s."""
         s = np.asarray(s, dtype=float)
         flat = np.atleast_1d(s).ravel()
-        # column 0: before the start; 1..n: the segments; n + 1: after the end
-        column = np.searchsorted(self.start_distance, flat, side="right")
-        column[flat > self.length] = len(self.segments) + 1
+        column = self._columns(flat)
         start, x0, y0, heading0, curvature0, curvature_slope, cant0, cant_slope = self._table[
             :, column
         ]
@@ -192,6 +190,13 @@ class Route:
             cant_derivative=cant_slope.reshape(shape),
         )
 
+    def _columns(self, s: np.ndarray) -> np.ndarray:
+        """Table column of each distance: 0 before the start, 1..n the segments, n + 1
+        after the end."""
+        column = np.searchsorted(self.start_distance, s, side="right")
+        column[s > self.length] = len(self.segments) + 1
+        return column
+
     def curvature_and_cant(
         self, s: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -201,9 +206,7 @@ class Route:
         (the same table and arithmetic, so the same values bit for bit; tested): one
         ``searchsorted`` and a few array operations per call.
         """
-        column = np.searchsorted(self.start_distance, s, side="right")
-        column[s > self.length] = len(self.segments) + 1
-        start, curvature0, curvature_slope, cant0, cant_slope = self._lookup[:, column]
+        start, curvature0, curvature_slope, cant0, cant_slope = self._lookup[:, self._columns(s)]
         u = s - start
         return (
             curvature0 + curvature_slope * u,
