@@ -446,18 +446,29 @@ def test_player_waits_for_any_subscriber_or_named_topics_and_says_what_it_played
     """All data topics played, a subscriber on one of them only: ``wait_subscribers:=1``
     plays (it used to wait for a subscriber on every topic, 30 s, then give up) and prints
     per topic the count and simulated span; ``wait_topics`` naming a topic nobody
-    subscribes to gives up after ``wait_timeout_s``, naming it, and plays nothing."""
+    subscribes to gives up after ``wait_timeout_s``, naming it, and plays nothing.
+
+    The old rule shows as a failed exit: waiting for a subscriber on every topic, the
+    player gives up after ``wait_timeout_s`` and exits 1 (no wall-clock bound here, which
+    a loaded machine breaks). The subscriber keeps all, as in
+    test_player_replays_every_message_of_a_topic: a keep-last-100 reader whose process falls
+    100 samples behind loses the oldest by DDS semantics (docs/cosim.md, limits)."""
     import rclpy
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     from tankcar_cosim.launch import executable_path
-    from tankcar_cosim.ros.qos import LOOP_QOS
     from tankcar_msgs.msg import Signal as SignalMessage
 
+    keep_all = QoSProfile(
+        reliability=ReliabilityPolicy.RELIABLE,
+        history=HistoryPolicy.KEEP_ALL,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node("player_any_test", context=context)
     received = []
-    node.create_subscription(SignalMessage, MASS_STATE, received.append, LOOP_QOS)
+    node.create_subscription(SignalMessage, MASS_STATE, received.append, keep_all)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     bag = oscillator_bags["ros_a"]
@@ -465,7 +476,6 @@ def test_player_waits_for_any_subscriber_or_named_topics_and_says_what_it_played
     player += ["-p", "rate:=0.0"]
     try:
         with running_processes() as procs:
-            started = time.monotonic()
             process = procs.start(
                 [*player, "-p", "wait_subscribers:=1"],
                 env=ros_environment(ros_domain),
@@ -476,7 +486,6 @@ def test_player_waits_for_any_subscriber_or_named_topics_and_says_what_it_played
             while len(received) < 201 and time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.1)
             assert process.wait(timeout=10) == 0
-            assert time.monotonic() - started < 20
             out = process.stdout.read().decode()
             refused = procs.start(
                 [*player, "-p", f"wait_topics:=[{SPRING_FORCE}]", "-p", "wait_timeout_s:=1.0"],

@@ -172,11 +172,20 @@ class Player(Node):
                 entry[0] += 1
                 entry[2] = message.log_time_ns
             if self.rate == 0 and count % 100 == 0:
-                for publisher in self.output.values():
-                    publisher.wait_for_all_acked(Duration(seconds=5.0))
-        for publisher in self.output.values():
-            publisher.wait_for_all_acked(Duration(seconds=5.0))
+                self._wait_for_acknowledgements()
+        self._wait_for_acknowledgements()
         return EXIT_OK
+
+    def _wait_for_acknowledgements(self) -> None:
+        """Wait up to 5 s per topic for every matched reader's acknowledgement; a topic
+        still unacknowledged is named on stderr (a subscriber gone or stalled may miss
+        messages: said, not silent)."""
+        for topic, publisher in self.output.items():
+            if not publisher.wait_for_all_acked(Duration(seconds=5.0)):
+                self.get_logger().warning(
+                    f"{topic}: not every subscriber acknowledged the messages within 5 s; "
+                    "a subscriber may have missed some"
+                )
 
 
 def _stale_types(reader: BagReader, topics: list[str]) -> list[str]:
