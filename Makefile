@@ -32,8 +32,11 @@ lint: setup
 format: setup
 	@$(ENV) ruff check --fix . && ruff format .
 
+# Two pytest-xdist workers (the CI machine's 2 cores); the tests that run DDS participants
+# share one worker (conftest.py). TEST_WORKERS=0 runs everything in one process.
+TEST_WORKERS ?= 2
 test: setup lint
-	@$(ENV) python -m pytest $(PYTEST_ARGS)
+	@$(ENV) python -m pytest -n $(TEST_WORKERS) --dist loadgroup $(PYTEST_ARGS)
 
 check-ros: setup
 	@$(ENV) python -m tankcar_cosim.ros.ros_check probe
