@@ -44,8 +44,8 @@ import numpy as np
 
 from ..measures import unloading_ratio
 from ..run_data import WHEEL_NAMES
+from . import study_measures  # the module, not its name: measures.py imports both
 from .measures import MeasureError, RunArtifacts, register_measure
-from .study_measures import dominant_frequency_hz
 
 ARC_TOLERANCE = 1.0e-6
 MIN_ROLL_OSCILLATION_RAD = 1.0e-5
@@ -129,7 +129,7 @@ def car_body_roll_frequency_hz(run: RunArtifacts) -> float | None:
     roll = data.car_body_roll[arc]
     if roll.size < 3 or 0.5 * float(np.max(roll) - np.min(roll)) < MIN_ROLL_OSCILLATION_RAD:
         return None
-    return dominant_frequency_hz(data.time_s[arc], roll)
+    return study_measures.dominant_frequency_hz(data.time_s[arc], roll)
 
 
 @register_measure("steady_outer_wheel_unloading_ratio")
