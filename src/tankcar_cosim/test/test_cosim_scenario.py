@@ -169,3 +169,19 @@ def test_run_keys_out_of_bounds_are_refused_naming_the_key(tmp_path, key, value)
     with pytest.raises(ScenarioError, match=rf"key 'run.{key}': must be") as error:
         load_scenario(OSCILLATOR, [f"run.{key}={value!r}"])
     assert str(OSCILLATOR) in str(error.value)
+
+
+def test_scenario_participants_in_order_configured_and_a_classless_one_named(tmp_path):
+    """``scenario_participants`` (what ``tankcar run --in-process`` runs): every entry
+    created in the scenario's order with its name and parameters; an entry without a
+    'class' (a node given only by its executable) is refused naming file and participant."""
+    from tankcar_cosim.participant import ConfigurationError, scenario_participants
+
+    built = scenario_participants(load_scenario(OSCILLATOR, ["participants.0.parameters.mass=2.5"]))
+    assert [p.name for p in built] == ["mass", "spring"]
+    assert built[0].mass == 2.5  # configured with the overridden parameter
+    document = base()
+    del document["participants"][1]["class"]
+    path = write(tmp_path, document)
+    with pytest.raises(ConfigurationError, match=r"scenario\.yaml: participant 'spring' has no"):
+        scenario_participants(load_scenario(path))
